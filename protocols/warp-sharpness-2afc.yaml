@@ -21,18 +21,24 @@ stimuli:
   space:
     # Four different objects, crossed with the warps below.
     object: [1, 2, 3, 4]
-    # The warps as explicit points: alpha in {-1, -0.5, 0.5, 1} at two scale biases, plus the
-    # unwarped original (alpha = 0 is the identity whatever gamma). 4 objects x 9 points = 36.
+    # The warps as explicit points: alpha in {-1, -0.5, -0.25, 0.25, 0.5, 1} at two scale
+    # biases, plus the unwarped original (alpha = 0 is the identity whatever gamma). Three
+    # magnitudes give a psychometric function of |alpha| something to fit.
+    # 4 objects x 13 points = 52 stimuli.
     points:
-      - {alpha: 0,    gamma: 0.3}
-      - {alpha: -1,   gamma: 0.3}
-      - {alpha: -0.5, gamma: 0.3}
-      - {alpha: 0.5,  gamma: 0.3}
-      - {alpha: 1,    gamma: 0.3}
-      - {alpha: -1,   gamma: 0.7}
-      - {alpha: -0.5, gamma: 0.7}
-      - {alpha: 0.5,  gamma: 0.7}
-      - {alpha: 1,    gamma: 0.7}
+      - {alpha: 0,     gamma: 0.3}
+      - {alpha: -1,    gamma: 0.3}
+      - {alpha: -0.5,  gamma: 0.3}
+      - {alpha: -0.25, gamma: 0.3}
+      - {alpha: 0.25,  gamma: 0.3}
+      - {alpha: 0.5,   gamma: 0.3}
+      - {alpha: 1,     gamma: 0.3}
+      - {alpha: -1,    gamma: 0.7}
+      - {alpha: -0.5,  gamma: 0.7}
+      - {alpha: -0.25, gamma: 0.7}
+      - {alpha: 0.25,  gamma: 0.7}
+      - {alpha: 0.5,   gamma: 0.7}
+      - {alpha: 1,     gamma: 0.7}
 
   material:
     model: hazy-gloss
@@ -68,10 +74,10 @@ experiment:
   correct: {choose: lower, variable: alpha}
   presentation: side-by-side     # side-by-side | sequential
   feedback: false
-  repetitions: 2                 # 32 pairs x 2 = 64 trials
+  repetitions: 2                 # 48 pairs x 2 = 96 trials
   order: shuffle
   practice: {trials: 4, selection: random, feedback: true}
-  breaks: {every: 32}
+  breaks: {every: 48}
   durations: {fixation_ms: 500, presentation_ms: 0, response_window_ms: 0, iti_ms: 500}
   keys: {left: f, right: j, next: space}
   texts:

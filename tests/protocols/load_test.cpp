@@ -330,11 +330,11 @@ TEST_CASE("resolved parameters round-trip through JSON", "[protocols][json]") {
 TEST_CASE("2AFC pairs follow the protocol's reference rule", "[protocols][pairs]") {
   Protocol p = load(sourcePath("protocols/warp-sharpness-2afc.yaml"), testOptions());
   std::vector<StimulusSpec> stimuli = expand(p);
-  REQUIRE(stimuli.size() == 36);
+  REQUIRE(stimuli.size() == 52);
   std::vector<std::map<std::string, double>> coords;
   for (const auto& s : stimuli) coords.push_back(s.space);
   std::vector<StimulusPair> pairs = formPairs(p.experiment, coords);
-  REQUIRE(pairs.size() == 32);  // 4 objects x 8 warped versions
+  REQUIRE(pairs.size() == 48);  // 4 objects x 12 warped versions
   for (const auto& pair : pairs) {
     const auto& ref = coords[pair.first];
     const auto& test = coords[pair.second];
