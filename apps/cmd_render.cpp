@@ -80,7 +80,7 @@ void addRenderCommand(CLI::App& app) {
       throw core::Error("cli.frame", fmt::format("stimulus {} has {} frames", spec->id,
                                                  renderer::animationFrameCount(renderer.scene().animation)));
     renderer::Film film = renderer.renderFrame(o->frame, rs);
-    core::Image image = stimuli::applyManipulations(film.toImage(), params.manipulations);
+    core::Image image = stimuli::applyManipulations(film.toImage(), params.manipulations, protocol.seed);
     image.attributes()["apparatus.stimulus_id"] = spec->id;
     image.attributes()["apparatus.params"] = spec->params.dump();
     std::filesystem::path out = o->out;

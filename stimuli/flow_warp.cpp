@@ -3,12 +3,14 @@
 #include "core/color.hpp"
 #include "core/error.hpp"
 #include "stimuli/flow_smoothing.hpp"
+#include "stimuli/mls_gradient.hpp"
 #include "stimuli/parallel.hpp"
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <numbers>
 
 namespace apparatus::stimuli {
 
@@ -341,28 +343,45 @@ FlowWarpResult flowWarpDetailed(const core::Image& image, const FlowWarpParams& 
                                    params.derivativeRatio, mask, keep ? &levels : nullptr);
   f.scale = std::move(sel.scale);
   clock.lap("scale selection");
-  TensorField tensor;
-  if (keep) {
-    LevelMap map = levelMap(f.scale, ladder);
-    tensor = TensorField(w, h);
-    for (int k = map.first; k <= map.last; ++k) {
-      accumulateLevel(tensor.xx, levels[k].xx, map, k);
-      accumulateLevel(tensor.xy, levels[k].xy, map, k);
-      accumulateLevel(tensor.yy, levels[k].yy, map, k);
-    }
+  if (params.estimator == FlowEstimator::Mls) {
     levels.clear();
+    Plane support = f.scale;
+    for (float& v : support.data) v = float(std::min(2.0 * v, kMaxMlsSupport));
+    MlsGradientParams mls;
+    mls.basis = MlsBasis::IsotropicLinear;
+    mls.derivativeSigma = std::max(0.7, params.derivativeRatio * percentile(f.scale, mask, 0.5));
+    MlsGradientField field = mlsGradientField(f.analysis, mls, &support);
+    f.lambdaRaw = Plane(w, h);
+    for (std::size_t i = 0; i < f.lambdaRaw.size(); ++i) {
+      const double r = std::max(1.0, double(support.data[i]));
+      f.lambdaRaw.data[i] = float(field.alignment.data[i] / (std::numbers::pi * r * r / 3.0));
+    }
+    f.lambda = f.lambdaRaw;
+    clock.lap("MLS gradient field");
   } else {
-    tensor = tensorAtScale(f.analysis, f.scale, ladder, params.derivativeRatio, mask);
+    TensorField tensor;
+    if (keep) {
+      LevelMap map = levelMap(f.scale, ladder);
+      tensor = TensorField(w, h);
+      for (int k = map.first; k <= map.last; ++k) {
+        accumulateLevel(tensor.xx, levels[k].xx, map, k);
+        accumulateLevel(tensor.xy, levels[k].xy, map, k);
+        accumulateLevel(tensor.yy, levels[k].yy, map, k);
+      }
+      levels.clear();
+    } else {
+      tensor = tensorAtScale(f.analysis, f.scale, ladder, params.derivativeRatio, mask);
+    }
+    f.lambdaRaw = maxEigenvalue(tensor);
+    clock.lap("structure tensor");
+    if (params.continuation > 0.0) {
+      Plane sigma = f.scale;
+      for (float& v : sigma.data) v *= float(params.continuation);
+      tensor = flowGuidedSmoothing(tensor, sigma, mask);
+    }
+    f.lambda = params.continuation > 0.0 ? maxEigenvalue(tensor) : f.lambdaRaw;
+    clock.lap("continuation");
   }
-  f.lambdaRaw = maxEigenvalue(tensor);
-  clock.lap("structure tensor");
-  if (params.continuation > 0.0) {
-    Plane sigma = f.scale;
-    for (float& v : sigma.data) v *= float(params.continuation);
-    tensor = flowGuidedSmoothing(tensor, sigma, mask);
-  }
-  f.lambda = params.continuation > 0.0 ? maxEigenvalue(tensor) : f.lambdaRaw;
-  clock.lap("continuation");
   f.lambdaAdapted = localAdaptation(f.lambda, f.scale, ladder, params.adaptation, mask);
   clock.lap("local adaptation");
   Gradient flow = guidingFlow(f.lambdaAdapted, f.scale, ladder, params.flowSmoothing);

@@ -40,6 +40,15 @@
 
 namespace apparatus::stimuli {
 
+// How the compression measure lambda of steps 3-5 is estimated: the Gaussian structure tensor
+// with continuation (Algorithm 1), or the non-oriented MLS gradient field with the isotropic
+// linear basis (seed eq. 2.2-2.3, stimuli/mls_gradient.hpp), whose circular basis follows curved
+// structures by itself, so no continuation step follows it. Its lambda is the fitted alignment
+// mu divided by the weight mass pi r^2 / 3 of the support of radius r = 2 s (at most
+// kMaxMlsSupport pixels), so it is a mean gradient energy like the tensor's lambda_max.
+enum class FlowEstimator { StructureTensor, Mls };
+inline constexpr double kMaxMlsSupport = 32.0;
+
 struct FlowWarpParams {
   double alpha = 0.0;            // signed warp strength: -1 sharpens, +1 rounds (|alpha| <= 2)
   double gamma = 0.5;            // scale bias in [0, 1.5]: larger values select larger features
@@ -56,6 +65,7 @@ struct FlowWarpParams {
   Interpolation interpolation = Interpolation::Bicubic;
   bool clampToNeighbours = true;  // no overshoot beyond the 2x2 nearest source pixels
   double minJacobian = 0.1;       // fold-over guard threshold
+  FlowEstimator estimator = FlowEstimator::StructureTensor;
 };
 
 // Intermediate fields, for figures (seed Fig. 2.13) and tests. All have the image's size.

@@ -145,7 +145,7 @@ static void tagImage(core::Image& image, const p::StimulusSpec& spec, int frame)
 }
 
 static ManifestStimulus writeStimulus(const fs::path& dir, const p::StimulusSpec& spec, const BaseFrames& base,
-                                      double exposure) {
+                                      double exposure, std::uint64_t protocolSeed) {
   const fs::path stimulusDir = dir / spec.id;
   core::createDirectories(stimulusDir);
   ManifestStimulus entry;
@@ -167,7 +167,7 @@ static ManifestStimulus writeStimulus(const fs::path& dir, const p::StimulusSpec
   mask.encodeSrgb = false;
   for (std::size_t i = 0; i < base.frames.size(); ++i) {
     const int frame = base.frameIndices[i];
-    core::Image linear = applyManipulations(base.frames[i], spec.stimulus.manipulations);
+    core::Image linear = applyManipulations(base.frames[i], spec.stimulus.manipulations, protocolSeed);
     tagImage(linear, spec, frame);
     const std::string stem = fmt::format("{}/frame-{:03}", spec.id, frame);
     core::ExrWriteOptions exr;
@@ -345,7 +345,7 @@ GenerateReport generateSet(const p::Protocol& protocol, const GenerateOptions& o
         BaseFrames base = makeBase(members.front()->stimulus, synthesis);
         for (const auto* spec : members) {
           auto t0 = std::chrono::steady_clock::now();
-          ManifestStimulus entry = writeStimulus(options.outDir, *spec, base, exposure.exposure);
+          ManifestStimulus entry = writeStimulus(options.outDir, *spec, base, exposure.exposure, protocol.seed);
           // The render's time is counted once, by the first stimulus made from it.
           if (spec != members.front()) entry.stats.seconds = 0;
           entry.stats.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

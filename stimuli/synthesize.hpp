@@ -50,9 +50,17 @@ BaseFrames loadSource(const protocols::SourceSpec& source);
 // renderBase or loadSource, whichever the stimulus asks for.
 BaseFrames makeBase(const protocols::StimulusParams& params, const SynthesisSettings& settings);
 
-// The protocol's manipulations, in order, applied to one linear frame.
+// The protocol's manipulations, in order, applied to one linear frame. Random patterns
+// (surface-flow noise) derive from `protocolSeed` alone, so every stimulus of a set deforms the
+// same pattern and only the manipulation's parameters differ between them.
 core::Image applyManipulations(const core::Image& frame,
-                               const std::vector<protocols::ManipulationSpec>& manipulations);
+                               const std::vector<protocols::ManipulationSpec>& manipulations,
+                               std::uint64_t protocolSeed = 1);
+
+// The surface-flow noise pattern: grey, values in [0, 1], features about `featureFraction` of
+// the width across, tiling seamlessly in both directions (periodic bicubic interpolation of a
+// seeded random lattice).
+core::Image surfaceFlowNoise(int width, int height, double featureFraction, std::uint64_t seed);
 
 // Display-referred RGBA (straight alpha): R, G, B sRGB-encoded through the set's tone mapping,
 // A the coverage. Pixels with no coverage are black.

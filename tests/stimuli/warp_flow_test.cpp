@@ -67,7 +67,8 @@ void checkFoldFree(const core::Image& image, const core::Image* mask, double gam
 
 // compressionIndex of the warped images at alpha = -1 and +1, relative to the input.
 std::pair<double, double> sharpnessChanges(const core::Image& image, const core::Image* mask,
-                                           const Plane* region, double gamma) {
+                                           const Plane* region, double gamma,
+                                           FlowEstimator estimator = FlowEstimator::StructureTensor) {
   const double before = compressionIndex(image, region);
   double change[2];
   int k = 0;
@@ -75,6 +76,7 @@ std::pair<double, double> sharpnessChanges(const core::Image& image, const core:
     FlowWarpParams p;
     p.alpha = alpha;
     p.gamma = gamma;
+    p.estimator = estimator;
     change[k++] = compressionIndex(flowWarp(image, p, mask), region) / before - 1.0;
   }
   return {change[0], change[1]};
@@ -140,6 +142,40 @@ TEST_CASE("Negative alpha sharpens and positive alpha rounds the rendered-like b
     CHECK(sharper > 0.05);
     CHECK(rounder < -0.05);
   }
+}
+
+TEST_CASE("The MLS estimator also sharpens and rounds the blob, without fold-over",
+          "[warp][flow]") {
+  test::BlobImage blob = test::shadedBlob(128);
+  Plane interior = erode(maskWeight(blob.mask, 128, 128), 10);
+  auto [sharper, rounder] =
+      sharpnessChanges(blob.image, &blob.mask, &interior, 0.5, FlowEstimator::Mls);
+  INFO("MLS: alpha -1 " << sharper << ", alpha +1 " << rounder);
+  CHECK(sharper > 0.05);
+  CHECK(rounder < -0.05);
+  FlowWarpParams p;
+  p.alpha = -1.0;
+  p.gamma = 0.5;
+  p.estimator = FlowEstimator::Mls;
+  FlowWarpResult mls = flowWarpDetailed(blob.image, p, &blob.mask);
+  CHECK(mls.shrink == 1.0);
+  CHECK(mls.minJacobian > 0.0);
+  // The two estimators agree on where the shape is pushed: the displacement fields point the
+  // same way on the whole (cosine similarity over the object).
+  p.estimator = FlowEstimator::StructureTensor;
+  FlowWarpResult tensor = flowWarpDetailed(blob.image, p, &blob.mask);
+  double dot = 0, a2 = 0, b2 = 0;
+  for (std::size_t i = 0; i < mls.fields.dispX.size(); ++i) {
+    const double ax = mls.fields.dispX.data[i], ay = mls.fields.dispY.data[i];
+    const double bx = tensor.fields.dispX.data[i], by = tensor.fields.dispY.data[i];
+    dot += ax * bx + ay * by;
+    a2 += ax * ax + ay * ay;
+    b2 += bx * bx + by * by;
+  }
+  const double cosine = dot / std::sqrt(a2 * b2);
+  INFO("cosine similarity of the displacements: " << cosine);
+  CHECK(cosine > 0.8);
+  CHECK_FALSE(sameBytes(mls.image, tensor.image));
 }
 
 TEST_CASE("Negative alpha sharpens and positive alpha rounds photographs", "[warp][flow]") {
