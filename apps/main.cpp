@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
   apps::addGenerateCommand(app);
   apps::addVerifyCommand(app);
   apps::addMergeCommand(app);
+  apps::addPlanClusterCommand(app);
   apps::addWarpCommand(app);
   apps::addCorrelatesCommand(app);
   apps::addAnalyzeCommand(app);
