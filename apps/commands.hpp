@@ -22,6 +22,7 @@ void addCalibrateCommand(CLI::App& app);
 void addGenerateCommand(CLI::App& app);
 void addVerifyCommand(CLI::App& app);
 void addMergeCommand(CLI::App& app);
+void addMergeDbCommand(CLI::App& app);
 void addPlanClusterCommand(CLI::App& app);
 void addRenderCommand(CLI::App& app);
 void addWarpCommand(CLI::App& app);

@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   apps::addExpandCommand(app);
   apps::addRunCommand(app);
   apps::addSessionsCommand(app);
+  apps::addMergeDbCommand(app);
   apps::addCalibrateCommand(app);
   apps::addRenderCommand(app);
   apps::addGenerateCommand(app);
