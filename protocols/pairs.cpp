@@ -18,10 +18,11 @@ long expectedMember(const ExperimentSpec& e, const std::map<std::string, double>
   return firstLower == wantLower ? 0 : 1;
 }
 
-// A text key for a coordinate map (numbers in round-trip form).
+// A text key for a coordinate map (numbers in round-trip form; -0 is written as 0, since the
+// coordinates compare equal and an expression such as `-1 * 0` gives -0).
 std::string key(const std::map<std::string, double>& c) {
   std::string out;
-  for (const auto& [name, value] : c) out += fmt::format("{}={};", name, value);
+  for (const auto& [name, value] : c) out += fmt::format("{}={};", name, value == 0.0 ? 0.0 : value);
   return out;
 }
 

@@ -350,4 +350,9 @@ TEST_CASE("2AFC pairs follow the protocol's reference rule", "[protocols][pairs]
   std::vector<std::map<std::string, double>> four(coords.begin(), coords.begin() + 4);
   CHECK(formPairs(all, four).size() == 6);
   CHECK_THROWS_AS(formPairs(p.experiment, {coords[1]}), core::Error);  // its reference is missing
+  // A reference coordinate computed as -0 still finds its partners.
+  std::vector<std::map<std::string, double>> negativeZero = coords;
+  for (auto& c : negativeZero)
+    if (c.at("alpha") == 0) c["alpha"] = -0.0;
+  CHECK(formPairs(p.experiment, negativeZero).size() == 48);
 }
