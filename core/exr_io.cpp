@@ -1,6 +1,7 @@
 #include "core/exr_io.hpp"
 
 #include "core/error.hpp"
+#include "core/exr_header.hpp"
 #include "core/file_io.hpp"
 
 #include <OpenEXR/ImfChannelList.h>
@@ -72,8 +73,8 @@ bool isStandardAttribute(std::string_view name) {
 }  // namespace
 
 Image readExrMemory(std::string_view bytes, const std::string& name, const ImageLimits& limits) {
-  if (bytes.size() < 4 || std::memcmp(bytes.data(), "\x76\x2f\x31\x01", 4) != 0)
-    throw Error("image.not-exr", "not an OpenEXR file (bad magic number)", FileLoc{name});
+  // Sizes, channels and tables are checked on the raw header before OpenEXR allocates anything.
+  scanExrHeader(bytes, name, limits);
   setOpenExrLimits(limits);
   try {
     MemoryIStream stream(bytes, name);
@@ -123,8 +124,7 @@ Image readExrMemory(std::string_view bytes, const std::string& name, const Image
 }
 
 ImageInfo probeExrMemory(std::string_view bytes, const std::string& name) {
-  if (bytes.size() < 4 || std::memcmp(bytes.data(), "\x76\x2f\x31\x01", 4) != 0)
-    throw Error("image.not-exr", "not an OpenEXR file (bad magic number)", FileLoc{name});
+  scanExrHeader(bytes, name, ImageLimits{});
   setOpenExrLimits(ImageLimits{});
   try {
     MemoryIStream stream(bytes, name);

@@ -1,9 +1,10 @@
 // OpenEXR reading and writing: every channel, half or float, plus string attributes.
 //
-// Readers check the header's size and channel count against ImageLimits before any pixel
-// memory is allocated, and turn every OpenEXR exception into Error("image.corrupt") naming the
-// file. OpenEXR's own global limits (Header::setMaxImageSize, setMaxTileSize) are set as well,
-// because OpenEXR 3.1.5 has known problems with hostile headers.
+// Readers scan the raw header first (core/exr_header.hpp: attribute sizes, channel list, data
+// window, chunk table, against ImageLimits and the file's length), so OpenEXR allocates nothing
+// a hostile header asked for; they turn every OpenEXR exception into Error("image.corrupt")
+// naming the file. OpenEXR's own global limits (Header::setMaxImageSize, setMaxTileSize) are set
+// as well, because OpenEXR 3.1.5 has known problems with hostile headers.
 #pragma once
 
 #include "core/image.hpp"

@@ -19,6 +19,12 @@ void ImageLimits::check(std::int64_t width, std::int64_t height, std::int64_t ch
   if (channels <= 0 || channels > maxChannels)
     failFile(file, "image.too-many-channels", "image has {} channels; the limit is {}", channels,
              maxChannels);
+  if (width * height * channels > maxSamples)
+    throw Error("image.too-large",
+                fmt::format("image is {} x {} pixels with {} channels, {} values in all, more "
+                            "than the limit of {}",
+                            width, height, channels, width * height * channels, maxSamples),
+                FileLoc{file.string()});
 }
 
 Image::Image(int width, int height, std::vector<std::string> channels, float fill)

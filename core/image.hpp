@@ -24,9 +24,11 @@ struct ImageLimits {
   int maxHeight = 16384;
   std::int64_t maxPixels = std::int64_t(16384) * 16384;
   int maxChannels = 64;
+  // Values in all channels together (4 bytes each): a full-size RGBA image, not 64 channels of it.
+  std::int64_t maxSamples = std::int64_t(1) << 30;
 
   // Throws Error("image.too-large") naming the file when width x height x channels is out of
-  // bounds or not positive.
+  // bounds or not positive (also when width x height x channels exceeds maxSamples).
   void check(std::int64_t width, std::int64_t height, std::int64_t channels,
              const std::filesystem::path& file) const;
 };

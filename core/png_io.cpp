@@ -55,7 +55,10 @@ struct Header {
 bool readHeader(png_structp png, png_infop info, MemorySource* src, Header* h, bool expand) {
   if (setjmp(png_jmpbuf(png))) return false;
   png_set_read_fn(png, src, readFromMemory);
-  png_set_user_limits(png, 0x7fffffff, 0x7fffffff);
+  // libpng's own width and height limits stay at its defaults (10^6): it sizes its row buffers
+  // from the header before ImageLimits can be checked, and a 2^31-pixel row would ask for 16 GiB.
+  // ImageLimits (16384 by default, checked next) is the tighter limit with the clearer message.
+  png_set_user_limits(png, 1000000, 1000000);
   png_set_chunk_cache_max(png, 1000);
   png_set_chunk_malloc_max(png, 8u << 20);
   png_read_info(png, info);

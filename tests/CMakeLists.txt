@@ -2,7 +2,7 @@
 apparatus_find_package(Catch2 catch2 2 CONFIG)
 include(Catch)
 
-set(test_modules core materials protocols renderer stimuli experiments analysis apps)
+set(test_modules core materials protocols renderer stimuli experiments analysis apps hardening)
 if(NOT APPARATUS_TEST_MODULES STREQUAL "all")
   set(test_modules ${APPARATUS_TEST_MODULES})
 endif()
