@@ -84,6 +84,8 @@ PreparedSession prepareSession(const SessionRequest& request) {
   options.busyTimeoutMs = request.busyTimeoutMs;
   out.store = std::make_unique<Store>(Store::open(request.database, options));
   Store& store = *out.store;
+  // Before looking for an unfinished session: a second run of it must not find and resume it.
+  out.lock = SessionLock::acquire(request.database, request.participant, protocol.name);
 
   auto unfinished = store.unfinishedSession(request.participant, protocol.name);
   if (unfinished) {
@@ -211,6 +213,11 @@ TrialView trialView(const protocols::Protocol& protocol, const PlannedTrial& t, 
 
 RunResult runSession(PreparedSession& session, const protocols::Protocol& protocol,
                      Presenter& presenter, const RunHooks& hooks) {
+  // The lock is released when this run ends, however it ends.
+  struct ReleaseLock {
+    SessionLock& lock;
+    ~ReleaseLock() { lock.release(); }
+  } releaseLock{session.lock};
   Store& store = *session.store;
   const std::int64_t id = session.sessionId;
   const auto& plan = session.plan;

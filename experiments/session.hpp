@@ -7,6 +7,8 @@
 //   a stimulus set that lacks stimuli of the protocol            session.stimuli-incomplete
 //   missing or altered stimulus files (SHA-256 vs the manifest)  stimuli.missing / .modified
 //   a database that cannot be created, opened or written         store.*
+//   the participant's session of this protocol running elsewhere  session.in-use
+//     (experiments/session_lock.hpp; taken before anything is read from the database)
 //   a damaged database (integrity_check, when resuming)          store.corrupt
 // (the stimulus files are checked before the database is opened or created).
 //   a resume against a changed protocol or stimulus set          session.protocol-changed /
@@ -24,6 +26,7 @@
 #pragma once
 
 #include "experiments/presenter.hpp"
+#include "experiments/session_lock.hpp"
 #include "experiments/store.hpp"
 #include "experiments/trial.hpp"
 #include "protocols/protocol.hpp"
@@ -52,6 +55,8 @@ struct SessionRequest {
 };
 
 struct PreparedSession {
+  // Held from before the unfinished session is looked up until runSession returns.
+  SessionLock lock;
   std::unique_ptr<Store> store;
   stimuli::Manifest manifest;
   std::filesystem::path stimulusDir;
