@@ -29,7 +29,9 @@ void checkWidthDepth(const char* kind, double widthUm, double depthUm) {
                  "give depth_um in (0, 1000]");
 }
 
-std::string formatUm(double v) { return fmt::format("{:g}", v); }
+std::string formatUm(double v) {
+  return fmt::format("{:g}", v);
+}
 
 }  // namespace
 
@@ -195,8 +197,9 @@ ScratchProfile loadMeasuredProfile(const std::filesystem::path& csv) {
          "write one 'x_um, z_um' pair per line across the whole scratch");
   const double width = xs.back() - xs.front();
   if (width > 10000)
-    fail(0, fmt::format("the profile is {} um wide; scratches wider than 1 cm are not supported",
-                        width),
+    fail(0,
+         fmt::format("the profile is {} um wide; scratches wider than 1 cm are not supported",
+                     width),
          "check that the file is in micrometres");
   ScratchProfile p = profileFromPolyline(xs, zs, "measured " + csv.filename().string());
   double deepest = *std::min_element(p.z.begin(), p.z.end());

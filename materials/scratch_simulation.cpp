@@ -18,18 +18,29 @@ using core::kPi;
 struct V2 {
   double x = 0, z = 0;
 };
-V2 operator+(V2 a, V2 b) { return {a.x + b.x, a.z + b.z}; }
-V2 operator-(V2 a, V2 b) { return {a.x - b.x, a.z - b.z}; }
-V2 operator*(V2 a, double s) { return {a.x * s, a.z * s}; }
-double dot(V2 a, V2 b) { return a.x * b.x + a.z * b.z; }
-double cross(V2 a, V2 b) { return a.x * b.z - a.z * b.x; }
+V2 operator+(V2 a, V2 b) {
+  return {a.x + b.x, a.z + b.z};
+}
+V2 operator-(V2 a, V2 b) {
+  return {a.x - b.x, a.z - b.z};
+}
+V2 operator*(V2 a, double s) {
+  return {a.x * s, a.z * s};
+}
+double dot(V2 a, V2 b) {
+  return a.x * b.x + a.z * b.z;
+}
+double cross(V2 a, V2 b) {
+  return a.x * b.z - a.z * b.x;
+}
 
 // The profile as segments with outward (upward) unit normals.
 class Polyline {
  public:
   explicit Polyline(const ScratchProfile& profile) {
     APPARATUS_CHECK(profile.x.size() >= 2 && profile.x.size() == profile.z.size());
-    for (std::size_t i = 0; i < profile.x.size(); ++i) m_points.push_back({profile.x[i], profile.z[i]});
+    for (std::size_t i = 0; i < profile.x.size(); ++i)
+      m_points.push_back({profile.x[i], profile.z[i]});
     for (std::size_t i = 0; i + 1 < m_points.size(); ++i) {
       V2 e = m_points[i + 1] - m_points[i];
       APPARATUS_CHECK(e.x > 0);
@@ -53,7 +64,8 @@ class Polyline {
   // surface (the flat profile, the groove's edges).
   bool nearestHit(V2 p, V2 d, int skip, double& tHit, int& segHit) const {
     const double tMin = skip < 0 ? -1e-15 : 1e-12;
-    const double tExit = d.z > 0 ? std::max(0.0, -p.z / d.z) : std::numeric_limits<double>::infinity();
+    const double tExit =
+        d.z > 0 ? std::max(0.0, -p.z / d.z) : std::numeric_limits<double>::infinity();
     const double xExit = p.x + d.x * tExit;
     int i = skip >= 0 ? skip : segmentAt(p.x);
     for (;;) {
@@ -154,7 +166,8 @@ double fitGamma(double tm, double t0, const Channels& fresnel, std::size_t cell)
     const double g = std::exp(logGamma);
     double e = 0;
     for (int m = 0; m < kFit; ++m) {
-      const double d = (std::exp(g * logX[std::size_t(m)]) - r[std::size_t(m)]) * weight[std::size_t(m)];
+      const double d =
+          (std::exp(g * logX[std::size_t(m)]) - r[std::size_t(m)]) * weight[std::size_t(m)];
       e += d * d;
     }
     return e;
@@ -193,8 +206,12 @@ double fitGamma(double tm, double t0, const Channels& fresnel, std::size_t cell)
 
 }  // namespace
 
-double ScratchTable::binWidth() const { return kPi / resolution; }
-double ScratchTable::binCentre(int j) const { return -kPi / 2 + (j + 0.5) * binWidth(); }
+double ScratchTable::binWidth() const {
+  return kPi / resolution;
+}
+double ScratchTable::binCentre(int j) const {
+  return -kPi / 2 + (j + 0.5) * binWidth();
+}
 
 bool traceScratchPath(const ScratchProfile& profile, double x, double phi, int maxBounces,
                       ScratchPath& out) {
@@ -227,7 +244,8 @@ ScratchTable simulateScratchTable(const ScratchProfile& profile,
   const double delta = kPi / n;
   constexpr int kThetas = int(kThetaDeg.size());
   std::array<double, kThetas> cosTheta{};
-  for (int m = 0; m < kThetas; ++m) cosTheta[std::size_t(m)] = std::cos(kThetaDeg[std::size_t(m)] * kPi / 180);
+  for (int m = 0; m < kThetas; ++m)
+    cosTheta[std::size_t(m)] = std::cos(kThetaDeg[std::size_t(m)] * kPi / 180);
 
   std::vector<double> mirror(cells, 0.0);
   std::array<std::vector<double>, kThetas> fresnel;
@@ -264,7 +282,8 @@ ScratchTable simulateScratchTable(const ScratchProfile& profile,
       for (int m = 0; m < kThetas; ++m) {
         double w = weight;
         for (int b = 0; b < bounces; ++b)
-          w *= fresnelConductor(cosTheta[std::size_t(m)] * cosines[std::size_t(b)], settings.eta, settings.k);
+          w *= fresnelConductor(cosTheta[std::size_t(m)] * cosines[std::size_t(b)], settings.eta,
+                                settings.k);
         fresnel[std::size_t(m)][cell] += w;
       }
     }
@@ -281,7 +300,8 @@ ScratchTable simulateScratchTable(const ScratchProfile& profile,
     const double tm = mirror[c], t0 = fresnel[0][c];
     table.mirror[c] = float(tm * toDensity);
     table.fresnel[c] = float(t0 * toDensity);
-    for (int o = 0; o < 3; ++o) table.mirrorByOrder[std::size_t(o)][c] = float(byOrder[std::size_t(o)][c] * toDensity);
+    for (int o = 0; o < 3; ++o)
+      table.mirrorByOrder[std::size_t(o)][c] = float(byOrder[std::size_t(o)][c] * toDensity);
     table.gamma[c] = float(fitGamma(tm, t0, fresnel, c));
   }
   table.lostFraction = entering > 0 ? lost / entering : 0;

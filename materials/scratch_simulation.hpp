@@ -67,8 +67,8 @@ struct ScratchTable {
   std::array<std::vector<float>, 3> mirrorByOrder;
   double lostFraction = 0;
 
-  double binWidth() const;                 // Δ = pi / resolution
-  double binCentre(int j) const;           // phi of the centre of bin j
+  double binWidth() const;        // Δ = pi / resolution
+  double binCentre(int j) const;  // phi of the centre of bin j
   float at(const std::vector<float>& channel, int j, int k) const {
     return channel[std::size_t(j) * std::size_t(resolution) + std::size_t(k)];
   }

@@ -122,8 +122,8 @@ TEST_CASE("a flat profile gives a mirror table", "[scratch]") {
 
 TEST_CASE("scratch tables conserve energy", "[scratch]") {
   for (const ScratchProfile& p :
-       {vGrooveProfile(20, 6), vGrooveProfile(20, 30), roundedProfile(20, 8), gaussianProfile(20, 12),
-        asymmetricProfile()}) {
+       {vGrooveProfile(20, 6), vGrooveProfile(20, 30), roundedProfile(20, 8),
+        gaussianProfile(20, 12), asymmetricProfile()}) {
     INFO(p.name);
     const ScratchTable t = simulateScratchTable(p, smallSettings());
     CHECK(t.lostFraction < 1e-3);
@@ -143,8 +143,8 @@ TEST_CASE("scratch tables conserve energy", "[scratch]") {
 
 TEST_CASE("scratch tables obey reciprocity", "[scratch]") {
   auto transpose = [](int j, int k) { return std::pair{k, j}; };
-  for (const ScratchProfile& p :
-       {vGrooveProfile(20, 6), roundedProfile(20, 8), gaussianProfile(20, 12), asymmetricProfile()}) {
+  for (const ScratchProfile& p : {vGrooveProfile(20, 6), roundedProfile(20, 8),
+                                  gaussianProfile(20, 12), asymmetricProfile()}) {
     INFO(p.name);
     const ScratchTable t = simulateScratchTable(p, smallSettings(32, 8192));
     CHECK(relativeAsymmetry(t, t.mirror, transpose) < 0.03);
@@ -156,7 +156,8 @@ TEST_CASE("a symmetric profile gives a table symmetric about the anti-diagonal",
   auto antiTranspose = [](int n) {
     return [n](int j, int k) { return std::pair{n - 1 - k, n - 1 - j}; };
   };
-  for (const ScratchProfile& p : {vGrooveProfile(20, 6), roundedProfile(20, 8), gaussianProfile(20, 12)}) {
+  for (const ScratchProfile& p :
+       {vGrooveProfile(20, 6), roundedProfile(20, 8), gaussianProfile(20, 12)}) {
     INFO(p.name);
     const ScratchTable t = simulateScratchTable(p, smallSettings(32, 8192));
     CHECK(relativeAsymmetry(t, t.mirror, antiTranspose(t.resolution)) < 0.03);
