@@ -4,6 +4,7 @@
 #include "core/progress.hpp"
 #include "core/rng.hpp"
 #include "renderer/sampler.hpp"
+#include "renderer/spatial_shading.hpp"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -55,6 +56,9 @@ struct FrameContext {
   int layerCount = 0;  // lobe layers over all sets
   bool backgroundLayer = false;
   std::uint64_t frameSeed = 0;
+  // Set when the material varies over the surface (renderer/spatial_shading.hpp).
+  const materials::SpatialBsdf* spatial = nullptr;
+  const SurfaceParametrization* surface = nullptr;
 };
 
 // The result of one camera sample.
@@ -71,12 +75,13 @@ struct PathSample {
 constexpr int kMaxLayers = 8;
 
 // Splits f(wo, wi) into the parts of every layer set; out[k] = part_k / sum of its set.
-void layerRatios(const FrameContext& ctx, const Vec3& wo, const Vec3& wi, Rgb* out) {
+void layerRatios(const FrameContext& ctx, const Bsdf& bsdf, const Vec3& wo, const Vec3& wi,
+                 Rgb* out) {
   Rgb parts[kMaxLayers];
   int offset = 0;
   for (std::size_t set = 0; set < ctx.layerSets.size(); ++set) {
     int n = int(ctx.layerSets[set].size());
-    ctx.bsdf->evalLayerSet(int(set), wo, wi, std::span<Rgb>(parts + offset, std::size_t(n)));
+    bsdf.evalLayerSet(int(set), wo, wi, std::span<Rgb>(parts + offset, std::size_t(n)));
     Rgb sum;
     for (int k = 0; k < n; ++k) sum += parts[offset + k];
     for (int k = 0; k < n; ++k)
@@ -91,11 +96,16 @@ void tracePath(const FrameContext& ctx, PixelSampler& sampler, double rasterX, d
   const RenderSettings& settings = *ctx.settings;
   const Geometry& geometry = *ctx.geometry;
   const EnvironmentLight& env = *ctx.environment;
-  const Bsdf& bsdf = *ctx.bsdf;
   const bool wantLayers = ctx.layerCount > 0;
   const double eps = geometry.rayEpsilon();
 
   Ray ray = ctx.camera.generate(rasterX, rasterY);
+  // A spatially varying material needs the pixel's footprint at the first hit.
+  Ray rayDx, rayDy;
+  if (ctx.spatial) {
+    rayDx = ctx.camera.generate(rasterX + 1, rasterY);
+    rayDy = ctx.camera.generate(rasterX, rasterY + 1);
+  }
   Rgb beta{1, 1, 1};
   Rgb continuationRatio[kMaxLayers];
   double previousPdf = 0;
@@ -149,7 +159,19 @@ void tracePath(const FrameContext& ctx, PixelSampler& sampler, double rasterX, d
     if (cosView < 1e-3) ns = normalize(ns + wo * (1e-3 - cosView));
     Frame frame;
     frame.n = ns;
-    core::orthonormalBasis(ns, frame.s, frame.t);
+    materials::BsdfSlot slot;
+    const Bsdf* shading = ctx.bsdf;
+    if (ctx.spatial) {
+      SpatialShading sh = shadeSpatial(*ctx.spatial, *ctx.surface, hit.position, ng, ns,
+                                       vertex == 0 ? &rayDx : nullptr,
+                                       vertex == 0 ? &rayDy : nullptr, slot);
+      shading = sh.bsdf;
+      frame.s = sh.s;
+      frame.t = sh.t;
+    } else {
+      core::orthonormalBasis(ns, frame.s, frame.t);
+    }
+    const Bsdf& bsdf = *shading;
     Vec3 woLocal = frame.toLocal(wo);
     Vec3 origin = hit.position + ng * eps;
 
@@ -168,7 +190,7 @@ void tracePath(const FrameContext& ctx, PixelSampler& sampler, double rasterX, d
             if (!isBlack(c) && isFinite(c)) {
               ++out.rays;
               if (!geometry.occluded({origin, wi})) {
-                if (wantLayers && vertex == 0) layerRatios(ctx, woLocal, wiLocal, lightRatio);
+                if (wantLayers && vertex == 0) layerRatios(ctx, bsdf, woLocal, wiLocal, lightRatio);
                 addLight(c, vertex, lightRatio);
               }
             }
@@ -187,7 +209,7 @@ void tracePath(const FrameContext& ctx, PixelSampler& sampler, double rasterX, d
     if (dot(wi, ng) <= 0) return;  // would leave through the geometric surface
     Rgb weight = bs->value * (bs->wi.z / bs->pdf);
     if (!isFinite(weight) || isBlack(weight)) return;
-    if (wantLayers && vertex == 0) layerRatios(ctx, woLocal, bs->wi, continuationRatio);
+    if (wantLayers && vertex == 0) layerRatios(ctx, bsdf, woLocal, bs->wi, continuationRatio);
     beta *= weight;
     previousPdf = bs->pdf;
     if (vertex + 1 >= settings.rouletteDepth) {
@@ -509,6 +531,9 @@ Film Renderer::renderFrame(int frameIndex, const RenderSettings& settings) const
                    0,
                    false,
                    core::deriveSeed(settings.seed, fmt::format("renderer/frame/{}", frameIndex))};
+  SurfaceParametrization surface(m_scene.shape, m_scene.pose);
+  ctx.spatial = dynamic_cast<const materials::SpatialBsdf*>(m_scene.material.get());
+  if (ctx.spatial) ctx.surface = &surface;
 
   Film film;
   film.width = settings.width;
