@@ -3,6 +3,7 @@
 #   make test        install dependencies, build, run the whole test suite through CTest
 #   make bench       build and run the benchmarks (they print figures with their baselines)
 #   make test-asan   the test suite under AddressSanitizer + UndefinedBehaviorSanitizer
+#   make test-cluster  SLURM and munge installed, a local cluster runs a sharded generation
 #   make clean       remove build/ and out/
 PRESET ?= release
 BUILD := build/$(PRESET)
@@ -34,6 +35,11 @@ bench:
 
 test-asan:
 	@$(MAKE) --no-print-directory test PRESET=asan
+
+test-cluster:
+	@scripts/install-deps --cluster
+	@$(MAKE) --no-print-directory build
+	tests/cluster/slurm-test $(BUILD)/apparatus
 
 clean:
 	rm -rf build out

@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 
@@ -113,10 +114,17 @@ void addPlanClusterCommand(CLI::App& app) {
     const std::uint64_t memoryMb = plan.requestMemoryBytes >> 20;
 
     if (o->format == "slurm") {
+      double longest = 0;
+      for (const auto& s : plan.shards) longest = std::max(longest, s.seconds);
       fmt::print(
-          "protocol={}\nshards={}\ncpus_per_task={}\nmem_mb={}\ntime_minutes={}\nlargest_shard={}"
-          "\n",
-          protocol.name, o->shards, o->cpus, memoryMb, plan.requestMinutes, plan.largestShard);
+          "protocol={}\nstimuli={}\nshards={}\ncpus_per_task={}\nmem_mb={}\ntime_minutes={}\n"
+          "largest_shard={}\nlargest_seconds={:.1f}\n",
+          protocol.name, plan.total.stimuli, o->shards, o->cpus, memoryMb, plan.requestMinutes,
+          plan.largestShard, longest);
+      // Each shard's own estimate, for comparing with what its task took.
+      for (const auto& s : plan.shards)
+        fmt::print("shard_{0}_stimuli={1}\nshard_{0}_seconds={2:.1f}\nshard_{0}_memory_mb={3}\n",
+                   s.index, s.stimuli, s.seconds, (s.memoryBytes + (1u << 20) - 1) >> 20);
       return;
     }
     if (o->format == "json") {
