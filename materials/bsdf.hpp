@@ -48,6 +48,25 @@ class Bsdf {
   virtual std::vector<std::vector<std::string>> layerSets() const { return {}; }
   // Values of the parts of layer set `set` (same order as layerSets()[set]).
   virtual void evalLayerSet(int set, const Vec3& wo, const Vec3& wi, std::span<Rgb> out) const {}
+
+  // The same values as the calls above, in one call: a renderer asks for them together at every
+  // light sample, and a model whose parts share work (the half vector, the Fresnel term) can
+  // compute it once by overriding these. The results must equal the separate calls.
+  virtual Rgb evalWithPdf(const Vec3& wo, const Vec3& wi, double& pdfOut) const {
+    pdfOut = pdf(wo, wi);
+    return eval(wo, wi);
+  }
+  // Every layer set's parts, concatenated in layerSets() order; setSizes[s] is the size of set
+  // s (out.size() is their sum).
+  virtual void evalLayerSets(const Vec3& wo, const Vec3& wi, std::span<const int> setSizes,
+                             std::span<Rgb> out) const {
+    std::size_t offset = 0;
+    for (std::size_t set = 0; set < setSizes.size(); ++set) {
+      auto n = std::size_t(setSizes[set]);
+      evalLayerSet(int(set), wo, wi, out.subspan(offset, n));
+      offset += n;
+    }
+  }
 };
 
 }  // namespace apparatus::materials

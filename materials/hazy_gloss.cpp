@@ -102,9 +102,36 @@ std::vector<std::vector<std::string>> HazyGloss::layerSets() const {
   return {{"narrow", "wide"}, {"central", "halo"}};
 }
 
-void HazyGloss::evalLayerSet(int set, const Vec3& wo, const Vec3& wi, std::span<Rgb> out) const {
+void HazyGloss::layerSetFrom(int set, const WardGeometry& g, const Rgb& fr, double narrow,
+                             double wide, std::span<Rgb> out) const {
   APPARATUS_CHECK(set == kLobeLayers || set == kCentralHaloLayers);
   APPARATUS_CHECK_EQ(out.size(), std::size_t(m_hasDiffuse ? 3 : 2));
+  if (set == kLobeLayers) {
+    out[0] = fr * narrow;
+    out[1] = fr * wide;
+  } else {
+    const double central = wardIsotropicValue(g, m_halo.kC, m_halo.alphaC);
+    // Non-negative by construction (halo.hpp); the clamp only removes rounding.
+    out[0] = fr * central;
+    out[1] = fr * std::max(0.0, narrow + wide - central);
+  }
+  if (m_hasDiffuse) out[2] = m_params.diffuse * core::kInvPi;
+}
+
+void HazyGloss::evalLayerSet(int set, const Vec3& wo, const Vec3& wi, std::span<Rgb> out) const {
+  APPARATUS_CHECK(set == kLobeLayers || set == kCentralHaloLayers);
+  auto g = wardGeometry(wo, wi, m_params.variant);
+  if (!g) {
+    for (Rgb& o : out) o = {};
+    return;
+  }
+  const double narrow = wardIsotropicValue(*g, m_params.kN, m_params.alphaN);
+  const double wide = wardIsotropicValue(*g, m_params.kW, m_params.alphaW);
+  layerSetFrom(set, *g, fresnel(g->cosThetaD), narrow, wide, out);
+}
+
+void HazyGloss::evalLayerSets(const Vec3& wo, const Vec3& wi, std::span<const int> setSizes,
+                              std::span<Rgb> out) const {
   auto g = wardGeometry(wo, wi, m_params.variant);
   if (!g) {
     for (Rgb& o : out) o = {};
@@ -113,16 +140,22 @@ void HazyGloss::evalLayerSet(int set, const Vec3& wo, const Vec3& wi, std::span<
   const Rgb fr = fresnel(g->cosThetaD);
   const double narrow = wardIsotropicValue(*g, m_params.kN, m_params.alphaN);
   const double wide = wardIsotropicValue(*g, m_params.kW, m_params.alphaW);
-  if (set == kLobeLayers) {
-    out[0] = fr * narrow;
-    out[1] = fr * wide;
-  } else {
-    const double central = wardIsotropicValue(*g, m_halo.kC, m_halo.alphaC);
-    // Non-negative by construction (halo.hpp); the clamp only removes rounding.
-    out[0] = fr * central;
-    out[1] = fr * std::max(0.0, narrow + wide - central);
+  std::size_t offset = 0;
+  for (std::size_t set = 0; set < setSizes.size(); ++set) {
+    auto n = std::size_t(setSizes[set]);
+    layerSetFrom(int(set), *g, fr, narrow, wide, out.subspan(offset, n));
+    offset += n;
   }
-  if (m_hasDiffuse) out[2] = m_params.diffuse * core::kInvPi;
+}
+
+Rgb HazyGloss::evalWithPdf(const Vec3& wo, const Vec3& wi, double& pdfOut) const {
+  auto g = wardGeometry(wo, wi, m_params.variant);
+  if (!g) {
+    pdfOut = 0;
+    return {};
+  }
+  pdfOut = m_sampler.pdf(*g, wi);
+  return evalWith(*g);
 }
 
 }  // namespace apparatus::materials

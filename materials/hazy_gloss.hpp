@@ -57,6 +57,9 @@ class HazyGloss final : public Bsdf {
                                    double uLobe) const override;
   std::vector<std::vector<std::string>> layerSets() const override;
   void evalLayerSet(int set, const Vec3& wo, const Vec3& wi, std::span<Rgb> out) const override;
+  Rgb evalWithPdf(const Vec3& wo, const Vec3& wi, double& pdfOut) const override;
+  void evalLayerSets(const Vec3& wo, const Vec3& wi, std::span<const int> setSizes,
+                     std::span<Rgb> out) const override;
 
   const HazyGlossParams& params() const { return m_params; }
   const HaloDecomposition& decomposition() const { return m_halo; }
@@ -66,6 +69,9 @@ class HazyGloss final : public Bsdf {
  private:
   Rgb fresnel(double cosThetaD) const;
   Rgb evalWith(const WardGeometry& g) const;
+  // Layer set `set` from the shared parts (fr: Fresnel, narrow and wide: the two lobes).
+  void layerSetFrom(int set, const WardGeometry& g, const Rgb& fr, double narrow, double wide,
+                    std::span<Rgb> out) const;
 
   HazyGlossParams m_params;
   HaloDecomposition m_halo;

@@ -130,16 +130,24 @@ Rgb EnvironmentLight::lookup(double u, double v) const {
          (texel(x0, y0 + 1) * (1 - tx) + texel(x0 + 1, y0 + 1) * tx) * ty;
 }
 
-std::optional<EnvironmentLight::Sample> EnvironmentLight::sample(double u1, double u2) const {
+std::optional<EnvironmentLight::DirectionSample> EnvironmentLight::sampleDirection(
+    double u1, double u2) const {
   if (!canSample()) return std::nullopt;
   Distribution2D::Sample s = m_distribution.sample(u1, u2);
   double sinTheta = std::sin(core::kPi * s.v);
   if (s.pdf <= 0 || sinTheta <= 0) return std::nullopt;
-  Sample out;
+  DirectionSample out;
   out.dir = uvToDirection(s.u, s.v);
   out.pdf = s.pdf / (2 * core::kPi * core::kPi * sinTheta);
-  out.radiance = lookup(s.u, s.v);
+  out.u = s.u;
+  out.v = s.v;
   return out;
+}
+
+std::optional<EnvironmentLight::Sample> EnvironmentLight::sample(double u1, double u2) const {
+  auto d = sampleDirection(u1, u2);
+  if (!d) return std::nullopt;
+  return Sample{d->dir, radiance(*d), d->pdf};
 }
 
 double EnvironmentLight::pdf(const Vec3& dir) const {

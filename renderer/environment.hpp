@@ -48,6 +48,16 @@ class EnvironmentLight {
     double pdf = 0;  // solid angle
   };
   std::optional<Sample> sample(double u1, double u2) const;
+  // The same sample in two steps: the direction and its pdf first, the radiance only when the
+  // caller still needs it (a light sample below the surface or outside the BSDF's support
+  // does not). sampleDirection(u1, u2) then radiance() gives exactly what sample(u1, u2) gives.
+  struct DirectionSample {
+    Vec3 dir;
+    double pdf = 0;    // solid angle
+    double u = 0, v = 0;  // map coordinates
+  };
+  std::optional<DirectionSample> sampleDirection(double u1, double u2) const;
+  Rgb radiance(const DirectionSample& s) const { return lookup(s.u, s.v); }
   double pdf(const Vec3& dir) const;
   // eval and pdf together (one direction-to-texture conversion).
   Rgb evalWithPdf(const Vec3& dir, double& pdf) const;

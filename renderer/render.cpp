@@ -78,10 +78,14 @@ constexpr int kMaxLayers = 8;
 void layerRatios(const FrameContext& ctx, const Bsdf& bsdf, const Vec3& wo, const Vec3& wi,
                  Rgb* out) {
   Rgb parts[kMaxLayers];
+  int sizes[kMaxLayers];
+  const auto sets = ctx.layerSets.size();
+  for (std::size_t set = 0; set < sets; ++set) sizes[set] = int(ctx.layerSets[set].size());
+  bsdf.evalLayerSets(wo, wi, std::span<const int>(sizes, sets),
+                     std::span<Rgb>(parts, std::size_t(ctx.layerCount)));
   int offset = 0;
-  for (std::size_t set = 0; set < ctx.layerSets.size(); ++set) {
-    int n = int(ctx.layerSets[set].size());
-    bsdf.evalLayerSet(int(set), wo, wi, std::span<Rgb>(parts + offset, std::size_t(n)));
+  for (std::size_t set = 0; set < sets; ++set) {
+    int n = sizes[set];
     Rgb sum;
     for (int k = 0; k < n; ++k) sum += parts[offset + k];
     for (int k = 0; k < n; ++k)
@@ -179,14 +183,16 @@ void tracePath(const FrameContext& ctx, PixelSampler& sampler, double rasterX, d
     double lu1, lu2;
     sampler.next2D(lu1, lu2);
     if (env.canSample()) {
-      if (auto ls = env.sample(lu1, lu2)) {
+      // The probe's radiance is looked up only for a direction the BSDF reflects.
+      if (auto ls = env.sampleDirection(lu1, lu2)) {
         Vec3 wi = ctx.fromMap * ls->dir;
         Vec3 wiLocal = frame.toLocal(wi);
         if (dot(wi, ng) > 0 && wiLocal.z > 0) {
-          Rgb f = bsdf.eval(woLocal, wiLocal);
+          double bsdfPdf = 0;
+          Rgb f = bsdf.evalWithPdf(woLocal, wiLocal, bsdfPdf);
           if (!isBlack(f)) {
-            double w = powerHeuristic(ls->pdf, bsdf.pdf(woLocal, wiLocal));
-            Rgb c = beta * f * ls->radiance * (wiLocal.z * w / ls->pdf);
+            double w = powerHeuristic(ls->pdf, bsdfPdf);
+            Rgb c = beta * f * env.radiance(*ls) * (wiLocal.z * w / ls->pdf);
             if (!isBlack(c) && isFinite(c)) {
               ++out.rays;
               if (!geometry.occluded({origin, wi})) {

@@ -60,6 +60,22 @@ std::uint32_t sobolThird(std::uint32_t index) {
   return r;
 }
 
+const PixelSampler::SlotSeeds& PixelSampler::slotSeeds(std::uint32_t d) {
+  for (; m_slotsHashed <= d; ++m_slotsHashed) {
+    SlotSeeds& s = m_slots[m_slotsHashed];
+    s.h = core::mix64(m_seed ^ (std::uint64_t(m_slotsHashed + 1) * 0x9e3779b97f4a7c15ULL));
+    s.h2 = core::mix64(s.h);
+  }
+  return m_slots[d];
+}
+
+namespace {
+// owenScramble(reverseBits(i), seed), with the two reversals that cancel left out.
+std::uint32_t scrambleReversed(std::uint32_t i, std::uint32_t seed) {
+  return reverseBits(laineKarras(i, seed));
+}
+}  // namespace
+
 void PixelSampler::next3D(double& u1, double& u2, double& u3) {
   std::uint32_t d = m_dimension++;
   if (m_kind == SamplerKind::Independent || d >= kMaxSobolPairs) {
@@ -68,10 +84,10 @@ void PixelSampler::next3D(double& u1, double& u2, double& u3) {
     u3 = m_rng.nextDouble();
     return;
   }
-  std::uint64_t h = core::mix64(m_seed ^ (std::uint64_t(d + 1) * 0x9e3779b97f4a7c15ULL));
-  std::uint64_t h2 = core::mix64(h);
+  const SlotSeeds& seeds = slotSeeds(d);
+  std::uint64_t h = seeds.h, h2 = seeds.h2;
   std::uint32_t index = owenScramble(m_index, std::uint32_t(h));
-  u1 = double(owenScramble(reverseBits(index), std::uint32_t(h >> 32))) * kToUnit;
+  u1 = double(scrambleReversed(index, std::uint32_t(h >> 32))) * kToUnit;
   u2 = double(owenScramble(sobolSecond(index), std::uint32_t(h2))) * kToUnit;
   u3 = double(owenScramble(sobolThird(index), std::uint32_t(h2 >> 32))) * kToUnit;
 }
@@ -83,11 +99,12 @@ void PixelSampler::next2D(double& u1, double& u2) {
     u2 = m_rng.nextDouble();
     return;
   }
-  std::uint64_t h = core::mix64(m_seed ^ (std::uint64_t(d + 1) * 0x9e3779b97f4a7c15ULL));
+  const SlotSeeds& seeds = slotSeeds(d);
+  std::uint64_t h = seeds.h;
   auto shuffleSeed = std::uint32_t(h), xSeed = std::uint32_t(h >> 32);
-  std::uint32_t ySeed = std::uint32_t(core::mix64(h));
+  auto ySeed = std::uint32_t(seeds.h2);
   std::uint32_t index = owenScramble(m_index, shuffleSeed);
-  std::uint32_t x = owenScramble(reverseBits(index), xSeed);
+  std::uint32_t x = scrambleReversed(index, xSeed);
   std::uint32_t y = owenScramble(sobolSecond(index), ySeed);
   // Full 32-bit resolution; the jitter inside the finest stratum is left to the scramble.
   u1 = double(x) * kToUnit;

@@ -42,11 +42,20 @@ class PixelSampler {
   }
 
  private:
+  // The scrambling seeds of slot d depend only on the pixel's seed and d, not on the sample:
+  // they are hashed once per pixel, when a sample first reaches slot d.
+  struct SlotSeeds {
+    std::uint64_t h, h2;  // filled before first use
+  };
+  const SlotSeeds& slotSeeds(std::uint32_t d);
+
   std::uint64_t m_seed;
   SamplerKind m_kind;
   std::uint32_t m_index = 0;
   std::uint32_t m_dimension = 0;
   core::Pcg32 m_rng;
+  std::uint32_t m_slotsHashed = 0;
+  SlotSeeds m_slots[kMaxSobolPairs];
 };
 
 // Building blocks, exposed for tests.

@@ -190,3 +190,56 @@ TEST_CASE("hazy-gloss parameters are validated with a hint", "[materials][hazy-g
   p.ior.eta = {0.145, -1, 0.145};
   CHECK_THROWS_AS(validateHazyGloss(p), core::Error);
 }
+
+namespace {
+
+// The one-call forms the renderer uses must give exactly the values of the separate calls.
+void checkFusedCallsEqualSeparate(const Bsdf& bsdf) {
+  const auto sets = bsdf.layerSets();
+  std::vector<int> sizes;
+  std::size_t total = 0;
+  for (const auto& s : sets) {
+    sizes.push_back(int(s.size()));
+    total += s.size();
+  }
+  core::Pcg32 rng(21, 4);
+  std::vector<Rgb> fused(total), separate(total);
+  for (int i = 0; i < 2000; ++i) {
+    const Vec3 wo = test::randomUpper(rng);
+    Vec3 wi = test::randomUpper(rng);
+    if (i % 3 == 1) wi = core::normalize(Vec3{-wo.x + 0.05 * (rng.nextDouble() - 0.5), -wo.y, wo.z});
+    if (i % 3 == 2) wi.z = -wi.z;  // below the surface: zero everywhere
+    double pdf = -1;
+    const Rgb f = bsdf.evalWithPdf(wo, wi, pdf);
+    const Rgb f0 = bsdf.eval(wo, wi);
+    REQUIRE(pdf == bsdf.pdf(wo, wi));
+    REQUIRE(f.x == f0.x);
+    REQUIRE(f.y == f0.y);
+    REQUIRE(f.z == f0.z);
+    bsdf.evalLayerSets(wo, wi, sizes, fused);
+    std::size_t offset = 0;
+    for (std::size_t s = 0; s < sets.size(); ++s) {
+      bsdf.evalLayerSet(int(s), wo, wi, std::span<Rgb>(separate.data() + offset, sets[s].size()));
+      offset += sets[s].size();
+    }
+    for (std::size_t k = 0; k < total; ++k) {
+      REQUIRE(fused[k].x == separate[k].x);
+      REQUIRE(fused[k].y == separate[k].y);
+      REQUIRE(fused[k].z == separate[k].z);
+    }
+  }
+}
+
+}  // namespace
+
+TEST_CASE("hazy gloss: evalWithPdf and evalLayerSets equal the separate calls",
+          "[materials][hazy-gloss]") {
+  checkFusedCallsEqualSeparate(HazyGloss(seedParams(0.2, 1.0 / 6)));
+  HazyGlossParams coloured = seedParams(0.0833, 5.0 / 6);
+  coloured.ior = ConductorIor{{0.2, 0.9, 1.1}, {3.9, 2.4, 2.2}};
+  coloured.diffuse = {0.05, 0.02, 0.01};
+  coloured.variant = WardVariant::Balanced;
+  checkFusedCallsEqualSeparate(HazyGloss(coloured));
+  // A model without overrides takes the defaults of Bsdf.
+  checkFusedCallsEqualSeparate(WardLobe(WardParams{0.1, 0.3, 0.8, WardVariant::Original}));
+}
