@@ -10,23 +10,27 @@ namespace {
 constexpr double kOneMinusEpsilon = 0x1.fffffffffffffp-1;
 }  // namespace
 
-Distribution1D::Distribution1D(std::span<const double> values)
-    : m_values(values.begin(), values.end()), m_cdf(values.size() + 1, 0.0) {
+Distribution1D::Distribution1D(std::span<const double> values) {
   APPARATUS_CHECK(!values.empty());
   std::size_t n = values.size();
+  std::vector<double> cdf(n + 1, 0.0);
   for (std::size_t i = 0; i < n; ++i) {
     APPARATUS_CHECK(values[i] >= 0 && std::isfinite(values[i]));
-    m_cdf[i + 1] = m_cdf[i] + values[i] / double(n);
+    cdf[i + 1] = cdf[i] + values[i] / double(n);
   }
-  m_integral = m_cdf[n];
+  m_integral = cdf[n];
+  m_cells.resize(n + 1);
+  for (std::size_t i = 0; i < n; ++i)
+    m_cells[i].cdf = m_integral > 0 ? float(cdf[i] / m_integral) : 0.0f;
+  m_cells[n].cdf = 1.0f;
   if (m_integral > 0)
-    for (std::size_t i = 1; i <= n; ++i) m_cdf[i] /= m_integral;
-  m_cdf[n] = 1.0;
+    for (std::size_t i = 0; i < n; ++i)
+      m_cells[i].pdf = float((double(m_cells[i + 1].cdf) - double(m_cells[i].cdf)) * double(n));
   m_guide.resize(n);
   std::size_t i = 0;
   for (std::size_t j = 0; j < n; ++j) {
     double u = double(j) / double(n);
-    while (i + 1 < n && m_cdf[i + 1] <= u) ++i;
+    while (i + 1 < n && m_cells[i + 1].cdf <= u) ++i;
     m_guide[j] = std::uint32_t(i);
   }
 }
@@ -34,24 +38,25 @@ Distribution1D::Distribution1D(std::span<const double> values)
 Distribution1D::Sample Distribution1D::sample(double u) const {
   APPARATUS_CHECK(m_integral > 0);
   // The cell i with cdf[i] <= u < cdf[i + 1]; empty cells (repeated cdf entries) are skipped.
-  std::size_t n = m_values.size();
+  std::size_t n = m_guide.size();
   auto j = std::size_t(std::clamp(u * double(n), 0.0, double(n - 1)));
   std::size_t i = m_guide[j];
-  while (i + 1 < n && m_cdf[i + 1] <= u) ++i;
-  double width = m_cdf[i + 1] - m_cdf[i];
-  double du = width > 0 ? (u - m_cdf[i]) / width : 0.5;
+  while (i + 1 < n && m_cells[i + 1].cdf <= u) ++i;
+  double lower = m_cells[i].cdf, width = double(m_cells[i + 1].cdf) - lower;
+  double du = width > 0 ? (u - lower) / width : 0.5;
   du = std::clamp(du, 0.0, kOneMinusEpsilon);
   Sample s;
   s.index = i;
   s.x = std::min((double(i) + du) / double(n), kOneMinusEpsilon);
-  s.pdf = m_values[i] / m_integral;
+  s.pdf = m_cells[i].pdf;
   return s;
 }
 
 double Distribution1D::pdf(double x) const {
   if (m_integral <= 0) return 0;
-  auto i = std::size_t(std::clamp(x * double(m_values.size()), 0.0, double(m_values.size() - 1)));
-  return m_values[i] / m_integral;
+  std::size_t n = m_guide.size();
+  auto i = std::size_t(std::clamp(x * double(n), 0.0, double(n - 1)));
+  return m_cells[i].pdf;
 }
 
 Distribution2D::Distribution2D(std::span<const double> values, std::size_t width,
@@ -78,7 +83,8 @@ double Distribution2D::pdf(double u, double v) const {
       std::clamp(v * double(m_conditional.size()), 0.0, double(m_conditional.size() - 1)));
   const Distribution1D& cond = m_conditional[row];
   auto col = std::size_t(std::clamp(u * double(cond.size()), 0.0, double(cond.size() - 1)));
-  return cond.value(col) / integral();
+  // The same product, in the same order, as sample() reports.
+  return m_marginal.cellPdf(row) * cond.cellPdf(col);
 }
 
 }  // namespace apparatus::renderer

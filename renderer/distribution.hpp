@@ -6,6 +6,13 @@
 // f(x) / integral. Distribution2D: a marginal over rows and one conditional per row; the pdf
 // on [0,1)^2 is f(u, v) / integral. A distribution whose values are all zero cannot be sampled
 // (integral() == 0); callers check.
+//
+// Storage is single precision and compact (a cell's CDF entry and density side by side), since a
+// light probe's tables are sampled at random and cache misses dominate the cost. The density a
+// cell reports is derived from the stored CDF, (cdf[i+1] - cdf[i]) n, so sample() and pdf()
+// describe exactly the distribution that is sampled; a cell whose mass is below the CDF's float
+// resolution has density 0 and is never drawn (with multiple importance sampling the other
+// strategy then covers it with weight 1).
 #pragma once
 
 #include <cstddef>
@@ -28,12 +35,16 @@ class Distribution1D {
   Sample sample(double u) const;
   double pdf(double x) const;
   double integral() const { return m_integral; }
-  std::size_t size() const { return m_values.size(); }
-  double value(std::size_t i) const { return m_values[i]; }
+  std::size_t size() const { return m_guide.size(); }
+  // Density of cell i on [0, 1) (the value sample() reports for it).
+  double cellPdf(std::size_t i) const { return m_cells[i].pdf; }
 
  private:
-  std::vector<double> m_values;
-  std::vector<double> m_cdf;           // size n + 1
+  struct Cell {
+    float cdf = 0;  // CDF at the cell's lower edge; cell n holds 1
+    float pdf = 0;  // (cdf[i+1] - cdf[i]) n
+  };
+  std::vector<Cell> m_cells;           // size n + 1
   std::vector<std::uint32_t> m_guide;  // m_guide[j]: the cell holding u = j / n
   double m_integral = 0;
 };
