@@ -32,8 +32,47 @@ namespace fs = std::filesystem;
 namespace p = apparatus::protocols;
 using nlohmann::json;
 
-bool Shard::contains(const std::string& id) const {
-  return count <= 1 || core::hash64(id) % std::uint64_t(count) == std::uint64_t(index - 1);
+std::vector<int> assignShards(const std::vector<p::StimulusSpec>& specs, int count, bool preview) {
+  APPARATUS_CHECK(count >= 1);
+  std::vector<int> shardOf(specs.size(), 1);
+  if (count == 1) return shardOf;
+  // Render groups. The key is renderKey with a fixed exposure: the exposure is one value for
+  // the whole set, so it cannot split a group, and the partition must be known before it is.
+  SynthesisSettings keySettings;
+  keySettings.preview = preview;
+  struct Group {
+    std::string key;
+    double cost = 0;
+    std::vector<std::size_t> members;
+  };
+  std::map<std::string, Group> groups;
+  for (std::size_t i = 0; i < specs.size(); ++i) {
+    const p::StimulusParams& params = specs[i].stimulus;
+    const std::string key = params.source ? "source/" + specs[i].id : renderKey(params, keySettings);
+    Group& g = groups[key];
+    if (g.members.empty()) {
+      g.key = key;
+      g.cost = params.source ? 1.0
+                             : double(framesToRender(params.animation, preview).size()) *
+                                   params.render.width * params.render.height;
+    }
+    g.members.push_back(i);
+  }
+  std::vector<const Group*> order;
+  for (const auto& [key, g] : groups) order.push_back(&g);
+  std::sort(order.begin(), order.end(), [](const Group* a, const Group* b) {
+    if (a->cost != b->cost) return a->cost > b->cost;
+    const std::uint64_t ha = core::hash64(a->key), hb = core::hash64(b->key);
+    if (ha != hb) return ha < hb;
+    return a->key < b->key;
+  });
+  std::vector<double> load(std::size_t(count), 0.0);
+  for (const Group* g : order) {
+    const std::size_t best = std::size_t(std::min_element(load.begin(), load.end()) - load.begin());
+    load[best] += g->cost;
+    for (std::size_t i : g->members) shardOf[i] = int(best) + 1;
+  }
+  return shardOf;
 }
 
 static std::string utcNow() {
@@ -247,9 +286,10 @@ GenerateReport generateSet(const p::Protocol& protocol, const GenerateOptions& o
   const fs::path manifestPath = options.outDir / "manifest.json";
 
   std::vector<p::StimulusSpec> all = p::expand(protocol);
+  const std::vector<int> shardOf = assignShards(all, options.shard.count, options.preview);
   std::vector<const p::StimulusSpec*> specs;
-  for (const auto& s : all)
-    if (options.shard.contains(s.id)) specs.push_back(&s);
+  for (std::size_t i = 0; i < all.size(); ++i)
+    if (shardOf[i] == options.shard.index) specs.push_back(&all[i]);
 
   // What is already on disk.
   Manifest old;

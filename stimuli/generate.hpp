@@ -15,12 +15,14 @@
 // stimuli. A full disk or an unwritable folder stops with an Error naming the file, leaving
 // the manifest as it was after the last complete stimulus.
 //
-// Sharding: `shard` {index i in 1..n, count n} makes only the stimuli whose id hashes to i
-// (core::hash64(id) mod n == i - 1). Exposure is computed over the whole set in every shard, so
-// shards agree; `mergeSets` joins shard folders into one set.
+// Sharding: `shard` {index i in 1..n, count n} makes only the stimuli assignShards() gives to
+// shard i: a deterministic partition of the protocol's stimuli that keeps the stimuli sharing a
+// base render together and balances the shards' render cost. Exposure is computed over the
+// whole set in every shard, so shards agree; `mergeSets` joins shard folders into one set.
 #pragma once
 
 #include "protocols/protocol.hpp"
+#include "protocols/stimulus_spec.hpp"
 #include "stimuli/manifest.hpp"
 
 #include <filesystem>
@@ -32,8 +34,17 @@ namespace apparatus::stimuli {
 struct Shard {
   int index = 1;  // 1-based
   int count = 1;
-  bool contains(const std::string& stimulusId) const;
 };
+
+// The shard (1..count) of each stimulus of `specs`, the protocol's whole expansion, in order.
+// Stimuli that share a base render (renderKey; e.g. the warped versions of one object) form one
+// group, made by one shard so the render is made once. Groups are taken by decreasing cost
+// (frames x pixels of the render; ties broken by a hash of the group's key, then the key) and
+// each goes to the shard with the least cost so far (the lowest index among equals). The result
+// depends only on the protocol and `preview`, so every shard of a job array computes the same
+// partition; with at least as many groups as shards, no shard is empty.
+std::vector<int> assignShards(const std::vector<protocols::StimulusSpec>& specs, int count,
+                              bool preview);
 
 struct GenerateOptions {
   std::filesystem::path outDir;

@@ -135,10 +135,10 @@ ShardPlan planShards(const p::Protocol& protocol, const ShardPlanOptions& option
   for (int i = 0; i < options.shards; ++i) shards[std::size_t(i)].index = i + 1;
   std::map<std::string, std::vector<std::pair<int, std::string>>> membersOf;  // key -> (shard, id)
   std::uint64_t largestProbe = 0;
-  for (const auto& spec : specs) {
-    int shard = 1;
-    for (int i = 1; i <= options.shards; ++i)
-      if (Shard{i, options.shards}.contains(spec.id)) shard = i;
+  const std::vector<int> shardOf = assignShards(specs, options.shards, options.preview);
+  for (std::size_t n = 0; n < specs.size(); ++n) {
+    const p::StimulusSpec& spec = specs[n];
+    const int shard = shardOf[n];
     const std::string key =
         spec.stimulus.source ? "source/" + spec.id : renderKey(spec.stimulus, synthesis);
     auto [it, fresh] = renders.try_emplace(key);

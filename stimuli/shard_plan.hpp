@@ -1,7 +1,7 @@
 // Sizing a sharded generation: what each `apparatus generate --shard I/N` task of a cluster job
 // array will make, and how much memory and time to ask the scheduler for.
 //
-// Per shard (the same partition as generateSet: core::hash64(stimulus id) mod N):
+// Per shard (the partition generateSet makes, stimuli::assignShards):
 //   stimuli         stimuli of the shard
 //   renders         distinct base renders among them (stimuli that differ only in their
 //                   manipulations share one render, stimuli/synthesize.hpp)

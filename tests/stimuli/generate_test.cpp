@@ -13,6 +13,8 @@
 #include <filesystem>
 #include <fstream>
 #include <sys/wait.h>
+#include <map>
+#include <set>
 #include <thread>
 #include <unistd.h>
 
@@ -211,4 +213,33 @@ TEST_CASE("an output folder that cannot be created is a clear error", "[stimuli]
     CHECK(e.code() == "file.write");
     CHECK_THAT(e.format(), Catch::Contains("a-file/set"));
   }
+}
+
+TEST_CASE("shards are balanced and keep the stimuli of one render together", "[stimuli][generate][shard]") {
+  // 25 materials, each its own render: 25 shards get one each, 4 shards six or seven.
+  const auto hazy = protocols::expand(protocols::load(fs::path(APPARATUS_SOURCE_DIR) / "protocols/hazy-gloss-rating.yaml"));
+  REQUIRE(hazy.size() == 25);
+  for (int n : {25, 4}) {
+    std::map<int, int> count;
+    for (int s : stimuli::assignShards(hazy, n, false)) count[s]++;
+    INFO(n << " shards");
+    REQUIRE(int(count.size()) == n);
+    for (const auto& [shard, c] : count) CHECK((c == 25 / n || c == 25 / n + 1));
+  }
+  // 4 objects x 13 warps share 4 renders: 4 shards make one object each.
+  const auto warp = protocols::expand(protocols::load(fs::path(APPARATUS_SOURCE_DIR) / "protocols/warp-sharpness-2afc.yaml"));
+  REQUIRE(warp.size() == 52);
+  const std::vector<int> shardOf = stimuli::assignShards(warp, 4, false);
+  std::map<double, std::set<int>> shardsOfObject;
+  std::map<int, int> count;
+  for (std::size_t i = 0; i < warp.size(); ++i) {
+    shardsOfObject[warp[i].space.at("object")].insert(shardOf[i]);
+    count[shardOf[i]]++;
+  }
+  for (const auto& [object, shards] : shardsOfObject) CHECK(shards.size() == 1);
+  CHECK(count.size() == 4);
+  for (const auto& [shard, c] : count) CHECK(c == 13);
+  // The same protocol always gives the same partition.
+  CHECK(stimuli::assignShards(warp, 4, false) == shardOf);
+  CHECK(stimuli::assignShards(warp, 1, false) == std::vector<int>(52, 1));
 }

@@ -46,9 +46,7 @@ TEST_CASE("shard plan: the partition is generate's and the counts follow from th
   REQUIRE(plan.shards.size() == std::size_t(n));
 
   std::map<int, int> expected;
-  for (const auto& spec : specs)
-    for (int i = 1; i <= n; ++i)
-      if (stimuli::Shard{i, n}.contains(spec.id)) expected[i]++;
+  for (int shard : stimuli::assignShards(specs, n, false)) expected[shard]++;
   int stimuliSum = 0;
   std::uint64_t pixelSum = 0;
   for (const auto& s : plan.shards) {
