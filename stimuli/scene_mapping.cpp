@@ -4,6 +4,7 @@
 #include "materials/haze_edit.hpp"
 #include "materials/hazy_gloss.hpp"
 #include "materials/lambertian.hpp"
+#include "stimuli/scratched_material.hpp"
 #include "stimuli/shown_material.hpp"
 
 #include <algorithm>
@@ -30,7 +31,9 @@ std::shared_ptr<const materials::Bsdf> makeMaterial(const p::MaterialSpec& spec,
         return std::make_shared<materials::Lambertian>(core::Rgb{a[0], a[1], a[2]});
       }
       case p::MaterialModel::Scratched:
-        break;
+        // Without a shape, the scale of a 10 cm object: position-blind callers (layer names,
+        // the far field) do not depend on it; makeScene passes the shape's own scale.
+        return makeScratchedMaterial(spec.scratched, 5.0);
     }
   } catch (const core::Error& e) {
     if (where.file.empty()) throw;
@@ -72,7 +75,9 @@ renderer::Scene makeScene(const p::StimulusParams& params) {
   scene.pose.yawDeg = shape.rotateDeg[1];
   scene.pose.rollDeg = shape.rotateDeg[2];
 
-  scene.material = makeMaterial(params.material);
+  scene.material = params.material.model == p::MaterialModel::Scratched
+                       ? makeScratchedMaterial(params.material.scratched, surfaceCmPerUnit(shape))
+                       : makeMaterial(params.material);
 
   const p::LightingSpec& light = params.lighting;
   if (light.kind == p::LightingKind::Envmap) {
