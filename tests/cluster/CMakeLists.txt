@@ -1,6 +1,7 @@
 # The cluster path on a real SLURM: a single-node cluster on this machine runs the tiny
 # protocol as a job array plus the dependent merge, compared byte for byte with an unsharded
-# run (about 40 s on 2 cores). Registered when SLURM and munge are installed
+# run, and an array with a failing task whose merge must be cancelled (about a minute on 2
+# cores). Registered when SLURM and munge are installed
 # (scripts/install-deps --cluster, then configure again); `make test-cluster` installs them and
 # runs it in any case. It needs root for the daemons and reports itself skipped otherwise.
 find_program(APPARATUS_SLURMCTLD slurmctld PATHS /usr/sbin)
