@@ -13,6 +13,7 @@
 #include "stimuli/manifest.hpp"
 
 #include <catch2/catch.hpp>
+#include <fmt/format.h>
 #include <sqlite3.h>
 
 #include <sys/statvfs.h>
@@ -172,6 +173,13 @@ TEST_CASE("a full disk during generation stops it cleanly; with space the same c
   // The interrupted set, finished, is byte for byte the set generated in one go.
   CHECK(folderBytes(out) == folderBytes(reference));
   checkNoTemporaries(out);
+  fmt::print(stderr,
+             "fault: full disk during generation ({}): exit {}, {} of 4 stimuli listed and "
+             "verified, no temporary left; after freeing space: exit {}, 4 of 4, identical to an "
+             "uninterrupted run\n",
+             disk.mounted() ? fmt::format("tmpfs of {} bytes", needed / 2 / page * page)
+                            : std::string("RLIMIT_FSIZE 2048 bytes"),
+             full.exitCode, listed, again.exitCode);
 }
 
 TEST_CASE("a full disk during a session stops it with store.disk-full and loses nothing",
@@ -229,6 +237,11 @@ TEST_CASE("a full disk during a session stops it with store.disk-full and loses 
   const int after = countLines(resumed.out, "committed P01 trial");
   CHECK(acknowledged + after >= 400);
   CHECK(acknowledged + after <= 401);
+  fmt::print(stderr,
+             "fault: full disk during a session (tmpfs of 8 MiB filled after trial 20): exit {}, "
+             "store.disk-full after {} acknowledged trials, integrity ok; resumed: exit {}, "
+             "400 of 400 trials, {} responses\n",
+             full.exitCode, acknowledged, resumed.exitCode, store.responses(sessions[0].id).size());
 }
 
 TEST_CASE("an unwritable output folder is refused with the folder's name and nothing written",
@@ -250,6 +263,8 @@ TEST_CASE("an unwritable output folder is refused with the folder's name and not
     CHECK_THAT(r.err, Catch::Contains("locked/set"));
     CHECK_THAT(r.err, Catch::Contains("Permission denied"));
     CHECK_FALSE(fs::exists(dir / "locked/set"));
+    fmt::print(stderr, "fault: unwritable output folder, apparatus generate: exit {}, "
+                       "file.permission naming locked/set, nothing written\n", r.exitCode);
   }
   SECTION("apparatus export") {
     SessionStudy s(1);
@@ -265,6 +280,8 @@ TEST_CASE("an unwritable output folder is refused with the folder's name and not
     CHECK_THAT(r.err, Catch::Contains("file.permission"));
     CHECK_THAT(r.err, Catch::Contains("locked/study.csv"));
     CHECK(fs::is_empty(dir / "locked"));
+    fmt::print(stderr, "fault: unwritable output folder, apparatus export: exit {}, "
+                       "file.permission naming locked/study.csv, nothing written\n", r.exitCode);
   }
 }
 
@@ -314,6 +331,10 @@ TEST_CASE("a database locked by another process mid-session stops it cleanly; it
   REQUIRE(sessions.size() == 1);
   CHECK(store.responses(sessions[0].id).size() == 40);
   CHECK(acknowledged + countLines(resumed.out, "committed P01 trial") == 40);
+  fmt::print(stderr,
+             "fault: database locked by another process for 4.5 s mid-session: exit {}, "
+             "store.locked after {} acknowledged trials; resumed: exit {}, 40 of 40 responses\n",
+             stopped.exitCode, acknowledged, resumed.exitCode);
 }
 
 TEST_CASE("a stimulus file altered after generation is refused before the session touches the database",
@@ -346,4 +367,8 @@ TEST_CASE("a stimulus file altered after generation is refused before the sessio
   auto fresh = test::runApparatus(s.runArgs(s.dir / "other.sqlite"));
   CHECK(fresh.exitCode == 1);
   CHECK_FALSE(fs::exists(s.dir / "other.sqlite"));
+  fmt::print(stderr,
+             "fault: one byte of {} altered after generation: exit {}, stimuli.modified naming "
+             "the file, database unchanged (SHA-256), no new database created\n",
+             victim, refused.exitCode);
 }
