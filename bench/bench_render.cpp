@@ -9,8 +9,9 @@
 //     the same mesh exported as OBJ, the same probe and camera, Cycles' closest material (two
 //     Beckmann glossy lobes); for each renderer the time at which the RMSE against its own
 //     converged reference reaches 1 % of the mean object radiance.
-//  4. The whole hazy-gloss study set (25 stimuli x 48 frames at 512^2): measured per-frame
-//     time at the default noise target on a few frames, extrapolated to 1200 frames.
+//  4. The whole hazy-gloss study set as shipped (protocols/hazy-gloss-rating.yaml: 25 stimuli x
+//     48 frames at 512^2, its camera, exposure and noise target): measured per-frame time on a
+//     few frames, extrapolated to 1200 frames.
 // Timings on a shared virtual machine vary by up to 2x between identical runs; each rate is a
 // median over repetitions, and both renderers run in this one process's lifetime.
 //
@@ -22,7 +23,11 @@
 #include "materials/hazy_gloss.hpp"
 #include "materials/lambertian.hpp"
 #include "renderer/mesh_io.hpp"
+#include "protocols/protocol.hpp"
+#include "protocols/stimulus_spec.hpp"
 #include "renderer/render.hpp"
+#include "stimuli/generate.hpp"
+#include "stimuli/scene_mapping.hpp"
 
 #include <fmt/format.h>
 #include <tbb/blocked_range.h>
@@ -436,13 +441,24 @@ void cyclesComparison(const Renderer& renderer, const Options& o) {
   fs::remove_all(work);
 }
 
+// The study exactly as shipped: protocols/hazy-gloss-rating.yaml expanded, each stimulus mapped
+// to a scene and render settings by the stimuli module (camera fill, the set's exposure, noise
+// target, spp range, filter, all outputs), as `apparatus generate` renders it.
 void studySet(const Options& o) {
-  RenderSettings s;  // the defaults: 512x512, 0.5 code values, 16..1024 spp, sRGB, tent filter
-  s.threads = o.threads;
+  const fs::path path = APPARATUS_SOURCE_DIR "/protocols/hazy-gloss-rating.yaml";
+  protocols::Protocol protocol = protocols::load(path);
+  std::vector<protocols::StimulusSpec> specs = protocols::expand(protocol);
+  double c0 = cpuNow(), t0 = now();
+  stimuli::SetExposure exposure = stimuli::computeSetExposure(protocol, false);
+  double exposureSeconds = now() - t0, exposureCpu = cpuNow() - c0;
+  const protocols::StimulusParams& first = specs.front().stimulus;
+  int frameCount = first.animation.kind == protocols::AnimationKind::None ? 1 : first.animation.frames;
   fmt::print(
-      "\n4. The hazy-gloss study set: 25 stimuli x 48 frames at 512x512, default settings"
-      " (noise {} code values after clip + sRGB, {}..{} spp), {} threads:\n",
-      s.noiseTarget, s.minSpp, s.maxSpp, o.threads);
+      "\n4. The hazy-gloss study set as shipped ({}): {} stimuli x {} frames at {}x{}, noise {}"
+      " code values, {}..{} spp, exposure {:.4f} ({}; {:.1f} s, {:.1f} CPU-s), {} threads:\n",
+      path.filename().string(), specs.size(), frameCount, first.render.width, first.render.height,
+      first.render.noise, first.render.minSpp, first.render.maxSpp, exposure.exposure, exposure.how,
+      exposureSeconds, exposureCpu, o.threads);
   struct Frame {
     double alphaW, ratioN;
     int frame;
@@ -456,26 +472,45 @@ void studySet(const Options& o) {
   frames.resize(std::min<std::size_t>(frames.size(), std::size_t(o.studyFrames)));
   double total = 0, totalCpu = 0;
   for (const Frame& f : frames) {
-    Renderer r(benchScene(f.alphaW, f.ratioN));
-    double c0 = cpuNow();
+    const protocols::StimulusSpec* spec = nullptr;
+    for (const auto& s : specs)
+      if (std::abs(s.space.at("alpha_w") - f.alphaW) < 1e-3 &&
+          std::abs(s.space.at("ratio_n") - f.ratioN) < 1e-3)
+        spec = &s;
+    if (!spec) {
+      fmt::print("   no stimulus alpha_w {} ratio_n {} in the protocol\n", f.alphaW, f.ratioN);
+      continue;
+    }
+    renderer::Scene scene = stimuli::makeScene(spec->stimulus);
+    renderer::RenderSettings s = stimuli::makeRenderSettings(
+        spec->stimulus.render, stimuli::makeDisplayTransform(spec->stimulus.tonemap, exposure.exposure),
+        spec->seed, false);
+    s.threads = o.threads;
+    Renderer r(scene);
+    double c1 = cpuNow();
     Film film = r.renderFrame(f.frame, s);
-    double cpu = cpuNow() - c0;
+    double cpu = cpuNow() - c1;
     total += film.stats.seconds;
     totalCpu += cpu;
+    double object = 0;
+    for (float a : film.alpha) object += a > 0;
     fmt::print(
         "   alpha_w {:.4f} k_n/k {:.3f} frame {:2}: {:6.1f} s ({:6.1f} CPU-s), spp mean {:6.1f}"
-        " max {:4}, {:.0f} % of pixels converged, noise mean {:.2f} max {:.2f}\n",
+        " max {:4}, {:.0f} % of pixels converged, noise mean {:.2f} max {:.2f}, object on {:.0f} %"
+        " of pixels\n",
         f.alphaW, f.ratioN, f.frame, film.stats.seconds, cpu, film.stats.sppMean, film.stats.sppMax,
-        100 * film.stats.convergedFraction, film.stats.noiseMean, film.stats.noiseMax);
+        100 * film.stats.convergedFraction, film.stats.noiseMean, film.stats.noiseMax,
+        100 * object / double(film.alpha.size()));
   }
-  double perFrame = total / frames.size(), perFrameCpu = totalCpu / frames.size();
-  double set = perFrame * 25 * 48, setIdle = perFrameCpu / o.threads * 25 * 48;
+  double n = double(frames.size()), all = double(specs.size()) * frameCount;
+  double perFrame = total / n, perFrameCpu = totalCpu / n;
+  double set = perFrame * all, setIdle = perFrameCpu / o.threads * all;
   fmt::print(
-      "   extrapolated from these {} frames: {:.1f} s per frame -> {:.1f} h for 1200 frames"
+      "   extrapolated from these {} frames: {:.1f} s per frame -> {:.1f} h for {:.0f} frames"
       " ({:.0f}x the 20-minute goal)\n",
-      frames.size(), perFrame, set / 3600, set / 1200);
+      frames.size(), perFrame, set / 3600, all, set / 1200);
   fmt::print(
-      "   from CPU time, on {} otherwise idle cores: {:.1f} s per frame -> {:.1f} h ({:.0f}x the"
+      "   from CPU time, on {} otherwise idle cores: {:.1f} s per frame -> {:.1f} h ({:.1f}x the"
       " goal)\n",
       o.threads, perFrameCpu / o.threads, setIdle / 3600, setIdle / 1200);
 }
