@@ -208,7 +208,7 @@ void figureRow(const std::string& file, const std::vector<Scene>& scenes, const 
                int size, double exposure = 1.0) {
   core::Image strip(int(scenes.size()) * size, size, {"R", "G", "B"});
   for (std::size_t i = 0; i < scenes.size(); ++i) {
-    RenderSettings s = fixedSpp(size, o.quick ? 32 : 256, o.threads);
+    RenderSettings s = fixedSpp(size, o.quick ? 32 : 96, o.threads);
     const double t0 = now();
     Film film = Renderer(scenes[i]).renderFrame(0, s);
     paste(strip, int(i) * size, 0, film, exposure);
@@ -219,7 +219,7 @@ void figureRow(const std::string& file, const std::vector<Scene>& scenes, const 
 
 void figures(const Options& o) {
   fmt::print("3. Figures into {}:\n", o.figures);
-  const int size = o.quick ? 160 : 320;
+  const int size = o.quick ? 160 : 240;
   auto vgroove = scratchBrdf(m::vGrooveProfile(20, 6));
   auto rounded = scratchBrdf(m::roundedProfile(20, 6));
   auto vgrooveSingle = scratchBrdf(m::vGrooveProfile(20, 6), false);

@@ -52,7 +52,7 @@ Rgb ScratchedPointBsdf::eval(const Vec3& wo, const Vec3& wi) const {
   return f + Rgb{s, s, s};
 }
 
-void ScratchedPointBsdf::evalWithPdf(const Vec3& wo, const Vec3& wi, Rgb& value,
+void ScratchedPointBsdf::valueAndPdf(const Vec3& wo, const Vec3& wi, Rgb& value,
                                      double& pdf) const {
   value = {};
   pdf = 0;
@@ -77,7 +77,7 @@ void ScratchedPointBsdf::evalWithPdf(const Vec3& wo, const Vec3& wi, Rgb& value,
 double ScratchedPointBsdf::pdf(const Vec3& wo, const Vec3& wi) const {
   Rgb f;
   double p;
-  evalWithPdf(wo, wi, f, p);
+  valueAndPdf(wo, wi, f, p);
   return p;
 }
 
@@ -111,7 +111,7 @@ std::optional<BsdfSample> ScratchedPointBsdf::sample(const Vec3& wo, double u1, 
   if (wi.z <= 0) return std::nullopt;
   BsdfSample out;
   out.wi = wi;
-  evalWithPdf(wo, wi, out.value, out.pdf);
+  valueAndPdf(wo, wi, out.value, out.pdf);
   if (!(out.pdf > 0)) return std::nullopt;
   return out;
 }

@@ -80,7 +80,7 @@ class ScratchedPointBsdf final : public Bsdf {
 
  private:
   double scratchValue(const Vec3& wo, const Vec3& wi) const;
-  void evalWithPdf(const Vec3& wo, const Vec3& wi, Rgb& value, double& pdf) const;
+  void valueAndPdf(const Vec3& wo, const Vec3& wi, Rgb& value, double& pdf) const;
 
   const Bsdf* m_base;
   double m_baseWeight;
