@@ -81,6 +81,12 @@ double ScratchedPointBsdf::pdf(const Vec3& wo, const Vec3& wi) const {
   return p;
 }
 
+Rgb ScratchedPointBsdf::evalWithPdf(const Vec3& wo, const Vec3& wi, double& pdfOut) const {
+  Rgb f;
+  valueAndPdf(wo, wi, f, pdfOut);
+  return f;
+}
+
 std::optional<BsdfSample> ScratchedPointBsdf::sample(const Vec3& wo, double u1, double u2,
                                                      double uLobe) const {
   if (wo.z <= 0) return std::nullopt;

@@ -68,6 +68,8 @@ class ScratchedPointBsdf final : public Bsdf {
 
   Rgb eval(const Vec3& wo, const Vec3& wi) const override;
   double pdf(const Vec3& wo, const Vec3& wi) const override;
+  // Value and pdf share each lobe's frame change and table look-ups: one pass over the lobes.
+  Rgb evalWithPdf(const Vec3& wo, const Vec3& wi, double& pdfOut) const override;
   std::optional<BsdfSample> sample(const Vec3& wo, double u1, double u2,
                                    double uLobe) const override;
   std::vector<std::vector<std::string>> layerSets() const override;
@@ -102,6 +104,9 @@ class ScratchedMaterial final : public SpatialBsdf {
 
   Rgb eval(const Vec3& wo, const Vec3& wi) const override { return m_farField.eval(wo, wi); }
   double pdf(const Vec3& wo, const Vec3& wi) const override { return m_farField.pdf(wo, wi); }
+  Rgb evalWithPdf(const Vec3& wo, const Vec3& wi, double& pdfOut) const override {
+    return m_farField.evalWithPdf(wo, wi, pdfOut);
+  }
   std::optional<BsdfSample> sample(const Vec3& wo, double u1, double u2,
                                    double uLobe) const override {
     return m_farField.sample(wo, u1, u2, uLobe);

@@ -166,6 +166,25 @@ TEST_CASE("scratched material sampling reports its own value and pdf, and is unb
   const auto& point =
       static_cast<const ScratchedPointBsdf&>(material.at(pointAt(0.41, 0.07, 0.01), slot));
   REQUIRE(point.lobeCount() >= 2);
+  // The one-pass evalWithPdf gives what eval and pdf give separately, at a shading point and in
+  // the far field, near the scratch cones (where both are large) and anywhere.
+  core::Pcg32 pairs(4, 2);
+  for (int i = 0; i < 400; ++i) {
+    const ScratchLobe& l = point.lobe(i % point.lobeCount());
+    auto [wo, wi] =
+        i % 2 ? conePair(pairs, l.dirX, l.dirY)
+              : std::pair{test::viewAt(80 * pairs.nextDouble(), 360 * pairs.nextDouble()),
+                          test::viewAt(80 * pairs.nextDouble(), 360 * pairs.nextDouble())};
+    for (const Bsdf* b : {static_cast<const Bsdf*>(&point), static_cast<const Bsdf*>(&material)}) {
+      double pdf = -1;
+      const core::Rgb f = b->evalWithPdf(wo, wi, pdf);
+      const core::Rgb want = b->eval(wo, wi);
+      CHECK(f.x == want.x);
+      CHECK(f.y == want.y);
+      CHECK(f.z == want.z);
+      CHECK(pdf == b->pdf(wo, wi));
+    }
+  }
   for (double thetaDeg : {10.0, 50.0}) {
     const Vec3 wo = test::viewAt(thetaDeg, 70);
     test::checkSamplesConsistent(point, wo);
