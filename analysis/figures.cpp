@@ -67,8 +67,21 @@ std::vector<fs::path> render(const fs::path& base, const FigureFormats& formats,
   return files;
 }
 
-std::string tickLabel(double v) {
-  std::string s = fmt::format("{:.3g}", v);
+// A tick's label with as many decimals as the ticks' step needs (0.005 apart: 0.515, 0.52 ...
+// would repeat digits at 3 significant figures), at most 6.
+std::string tickLabel(double v, double step = 0) {
+  std::string s;
+  if (step > 0 && std::isfinite(step)) {
+    const int decimals = std::clamp(int(std::ceil(-std::log10(step) - 1e-9)), 0, 6);
+    s = fmt::format("{:.{}f}", v, decimals);
+    // Trailing zeros go, as at 3 significant figures (0.50 -> 0.5), but not digits the step needs.
+    if (s.find('.') != std::string::npos) {
+      while (s.back() == '0') s.pop_back();
+      if (s.back() == '.') s.pop_back();
+    }
+  } else {
+    s = fmt::format("{:.3g}", v);
+  }
   return s == "-0" ? "0" : s;
 }
 
@@ -238,12 +251,17 @@ void drawColorBar(Canvas& c, const Range& r, const std::string& label, const std
   }
   c.black();
   c.pl().box("bc", 0, 0, "bc", 0, 0);
+  const double step = ticks.size() >= 2 ? ticks[1] - ticks[0] : 0.0;
+  std::size_t longest = 0;
   for (double t : ticks) {
     if (t < r.lo - 1e-12 || t > r.hi + 1e-12) continue;
     c.line(1.0, t, 1.35, t);
-    c.sideText("rv", 0.9, (t - r.lo) / (r.hi - r.lo), 0.0, tickLabel(t));
+    const std::string text = tickLabel(t, step);
+    longest = std::max(longest, text.size());
+    c.sideText("rv", 0.9, (t - r.lo) / (r.hi - r.lo), 0.0, text);
   }
-  if (!label.empty()) c.sideText("r", 4.4, 0.5, 0.5, label);
+  // The label clears the longest tick label (a digit is about 0.7 character heights wide).
+  if (!label.empty()) c.sideText("r", std::max(4.4, 2.0 + 0.72 * double(longest)), 0.5, 0.5, label);
 }
 
 }  // namespace
@@ -257,7 +275,7 @@ std::vector<fs::path> drawMapFigure(const MapFigure& fig, const fs::path& base, 
   const int rows = panelRows * (fig.surfaceRow ? 2 : 1);
   const double P = 300 * s, gap = (fig.sharedRange ? 26 : 150) * s, left = 110 * s, bottom = 85 * s;
   const double titleH = (fig.title.empty() ? 18 : 76) * s, rowTitle = (fig.panels[0].subtitle.empty() ? 40 : 76) * s;
-  const double right = (fig.sharedRange ? 185 : 110) * s, rowGap = (fig.sharedRange ? 22 : 34) * s;
+  const double right = (fig.sharedRange ? 200 : 110) * s, rowGap = (fig.sharedRange ? 22 : 34) * s;
   Layout page{left + cols * P + (cols - 1) * gap + right, titleH + rows * (P + rowTitle) + (rows - 1) * rowGap + bottom};
 
   std::vector<const MapPanel*> all;
@@ -292,7 +310,9 @@ std::vector<fs::path> drawMapFigure(const MapFigure& fig, const fs::path& base, 
           drawCells(c, g, r);
         } else if (!drawSurface(c, p, g, r, ticks)) {
           c.black();
-          c.text(0.5 * (g.x0 + g.x1), 0.5 * (g.y0 + g.y1), 0.5, "too few levels for a cubic");
+          const double mid = 0.5 * (g.x0 + g.x1), h = g.y1 - g.y0;
+          c.text(mid, g.y0 + 0.55 * h, 0.5, "too few levels");
+          c.text(mid, g.y0 + 0.45 * h, 0.5, "for a cubic surface");
         }
         bool bottomRow = row == rows - 1 || (k + cols >= n && layer == (fig.surfaceRow ? 1 : 0));
         c.frame(bottomRow, col == 0);

@@ -85,7 +85,24 @@ void Canvas::viewport(double x0, double x1, double y0, double y1) {
   m_pl->vpor(x0, x1, y0, y1);
 }
 
+namespace {
+// An empty or non-finite range (every value the same, as in a study with a handful of
+// responses) widened around its value, so the panel still draws.
+void widen(double& lo, double& hi) {
+  if (!std::isfinite(lo) || !std::isfinite(hi)) {
+    lo = 0;
+    hi = 1;
+  } else if (lo == hi) {
+    const double pad = std::max(0.5 * std::abs(lo), 0.5);
+    lo -= pad;
+    hi += pad;
+  }
+}
+}  // namespace
+
 void Canvas::window(double x0, double x1, double y0, double y1) {
+  widen(x0, x1);
+  widen(y0, y1);
   m_win[0] = x0, m_win[1] = x1, m_win[2] = y0, m_win[3] = y1;
   m_pl->wind(x0, x1, y0, y1);
 }
