@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <vector>
@@ -115,6 +116,31 @@ void checkSignature(std::string_view bytes, const std::string& name) {
     throw Error("image.not-png", "not a PNG file (bad signature)", FileLoc{name});
 }
 
+// Walks the chunk list on the raw bytes before libpng sees them. libpng 1.6 allocates a
+// chunk's declared length before it reads the chunk (text chunks among others, whatever
+// png_set_chunk_malloc_max says), so a few hundred bytes could ask for 2 GiB; every chunk up to
+// IEND must fit in the file. A file that ends between chunks is left to libpng, which reports
+// it as truncated.
+void checkChunks(std::string_view bytes, const std::string& name) {
+  std::size_t at = 8;
+  while (bytes.size() - at >= 8) {
+    const auto* b = reinterpret_cast<const unsigned char*>(bytes.data() + at);
+    const std::uint64_t length = std::uint64_t(b[0]) << 24 | std::uint64_t(b[1]) << 16 |
+                                 std::uint64_t(b[2]) << 8 | std::uint64_t(b[3]);
+    std::string type;
+    for (int i = 4; i < 8; ++i) type += (b[i] >= 0x20 && b[i] < 0x7f) ? char(b[i]) : '?';
+    const std::uint64_t remaining = bytes.size() - at - 8;
+    if (length + 4 > remaining)
+      throw Error("image.corrupt",
+                  fmt::format("truncated PNG file: chunk '{}' at byte {} claims {} bytes (and a "
+                              "4-byte checksum) but only {} bytes follow its header",
+                              type, at, length, remaining),
+                  FileLoc{name});
+    if (type == "IEND") return;
+    at += 12 + std::size_t(length);
+  }
+}
+
 void collectText(png_structp png, png_infop info, std::map<std::string, std::string>& out) {
   png_textp text = nullptr;
   int count = 0;
@@ -128,6 +154,7 @@ void collectText(png_structp png, png_infop info, std::map<std::string, std::str
 
 ImageInfo probePngMemory(std::string_view bytes, const std::string& name) {
   checkSignature(bytes, name);
+  checkChunks(bytes, name);
   ReadContext ctx;
   if (!ctx.info) throw Error("image.read", "libpng could not start", FileLoc{name});
   MemorySource src{reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size(), 0};
@@ -157,6 +184,7 @@ ImageInfo probePngMemory(std::string_view bytes, const std::string& name) {
 Image readPngMemory(std::string_view bytes, const std::string& name, const PngReadOptions& options,
                     const ImageLimits& limits) {
   checkSignature(bytes, name);
+  checkChunks(bytes, name);
   ReadContext ctx;
   if (!ctx.info) throw Error("image.read", "libpng could not start", FileLoc{name});
   MemorySource src{reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size(), 0};

@@ -26,7 +26,7 @@ const BadImage kBadImages[] = {
     {"magic-only.exr", "image.corrupt", "the file ends inside the version field"},
     {"header-only.exr", "image.corrupt", "Error reading pixel data"},
     {"huge.exr", "image.too-large", "100000 x 100000"},
-    {"truncated.png", "image.corrupt", "unexpected end of file"},
+    {"truncated.png", "image.corrupt", "truncated PNG file: chunk 'IDAT' at byte 33"},
     {"bad-crc.png", "image.corrupt", "CRC error"},
     {"huge.png", "image.too-large", "100000 x 100000"},
     {"bad-bit-depth.png", "image.corrupt", "Invalid IHDR data"},

@@ -344,7 +344,8 @@ TEST_CASE("hostile OpenEXR headers are refused before OpenEXR allocates what the
 TEST_CASE("every input the fuzzers found gives its expected error",
           "[hardening][fuzz-regressions]") {
   // Each folder holds the inputs of one fuzz target and an EXPECTED file with one line per
-  // input: "FILE CODE" (CODE: the error code, or "ok" when the input must read).
+  // input: "FILE CODE [TEXT]" (CODE: the error code, or "ok" when the input must read; TEXT, if
+  // given: a part of the message, so that the check tells the fixed error from the old one).
   int checked = 0;
   for (const auto& folder : fs::directory_iterator(kFuzzData)) {
     if (!folder.is_directory()) continue;
@@ -352,13 +353,14 @@ TEST_CASE("every input the fuzzers found gives its expected error",
     INFO(target);
     std::ifstream expected(folder.path() / "EXPECTED");
     REQUIRE(expected);
-    std::map<std::string, std::string> codes;
+    std::map<std::string, std::string> codes, texts;
     for (std::string line; std::getline(expected, line);) {
       if (line.empty() || line[0] == '#') continue;
       std::istringstream fields(line);
       std::string file, code;
       fields >> file >> code;
       codes[file] = code;
+      std::getline(fields >> std::ws, texts[file]);
     }
     for (const auto& entry : fs::directory_iterator(folder.path())) {
       const std::string file = entry.path().filename().string();
@@ -366,18 +368,22 @@ TEST_CASE("every input the fuzzers found gives its expected error",
       INFO(file);
       REQUIRE(codes.count(file) == 1);
       const std::string bytes = readFile(entry.path());
-      std::string code;
+      std::string code, message;
       if (target == "fuzz_exr") {
         code = errorCode([&] {
           (void)probeExrMemory(bytes, file);
           (void)readExrMemory(bytes, file);
-        });
+        }, &message);
       } else if (target == "fuzz_png") {
-        code = errorCode([&] { (void)readPngMemory(bytes, file, {}); });
+        code = errorCode([&] {
+          (void)probePngMemory(bytes, file);
+          (void)readPngMemory(bytes, file, {});
+        }, &message);
       } else {
         FAIL("no reader for the fuzz target " << target);
       }
       CHECK(code == codes[file]);
+      CHECK_THAT(message, Catch::Contains(texts[file]));
       ++checked;
     }
     CHECK(checked > 0);
