@@ -4,10 +4,13 @@
 #   make bench       build and run the benchmarks (they print figures with their baselines)
 #   make test-asan   the test suite under AddressSanitizer + UndefinedBehaviorSanitizer
 #   make test-cluster  SLURM and munge installed, a local cluster runs a sharded generation
+#   make fuzz        every libFuzzer target for FUZZ_SECONDS each (bench/fuzz; findings fail it)
 #   make clean       remove build/ and out/
 PRESET ?= release
 BUILD := build/$(PRESET)
 JOBS ?= $(shell nproc)
+# Seconds per fuzz target for `make fuzz` (docs/reliability.md quotes longer runs).
+FUZZ_SECONDS ?= 30
 
 .PHONY: all deps build demo test bench test-asan test-cluster fuzz clean
 
@@ -42,6 +45,10 @@ test-cluster:
 	@scripts/install-deps --cluster
 	@$(MAKE) --no-print-directory build
 	tests/cluster/slurm-test $(BUILD)/apparatus
+
+fuzz:
+	@scripts/install-deps --fuzz
+	@bench/fuzz $(FUZZ_SECONDS)
 
 clean:
 	rm -rf build out
