@@ -3,12 +3,14 @@
 // and bit depth) read with their sizes and pixel values; hostile OpenEXR headers built byte by
 // byte are refused by the header scan (core/exr_header.hpp) before OpenEXR allocates what they
 // ask for; and every input the fuzzers found (tests/data/fuzz/TARGET, listed in its EXPECTED
-// file) gives its expected error.
+// file) gives its expected error (image readers, display profiles and observer models).
 #include "core/error.hpp"
 #include "core/exr_header.hpp"
 #include "core/exr_io.hpp"
 #include "core/file_io.hpp"
 #include "core/png_io.hpp"
+#include "experiments/display_profile.hpp"
+#include "experiments/observer.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -379,6 +381,10 @@ TEST_CASE("every input the fuzzers found gives its expected error",
           (void)probePngMemory(bytes, file);
           (void)readPngMemory(bytes, file, {});
         }, &message);
+      } else if (target == "fuzz_display_profile") {
+        code = errorCode([&] { (void)experiments::parseDisplayProfile(bytes, file); }, &message);
+      } else if (target == "fuzz_observer") {
+        code = errorCode([&] { (void)experiments::parseObserverModel(bytes, file); }, &message);
       } else {
         FAIL("no reader for the fuzz target " << target);
       }
