@@ -3,6 +3,7 @@
 #include "core/color.hpp"
 #include "core/error.hpp"
 #include "core/file_io.hpp"
+#include "experiments/yaml_checks.hpp"
 
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
@@ -18,60 +19,9 @@ namespace {
 constexpr std::size_t kMaxProfileBytes = 1 << 20;
 constexpr int kMaxLutEntries = 4096;
 
-// Levenshtein distance, for "did you mean" hints on unknown keys.
-int editDistance(const std::string& a, const std::string& b) {
-  std::vector<int> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = int(j);
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    int diagonal = row[0];
-    row[0] = int(i);
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      int up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diagonal = up;
-    }
-  }
-  return row[b.size()];
-}
-
-class ProfileParser {
+class ProfileParser : YamlChecks {
  public:
-  explicit ProfileParser(std::string file) : m_file(std::move(file)) {}
-
-  core::FileLoc loc(const YAML::Node& node) const {
-    YAML::Mark mark = node.Mark();
-    if (mark.is_null()) return {m_file, 0, 0};
-    return {m_file, mark.line + 1, mark.column + 1};
-  }
-
-  [[noreturn]] void fail(const YAML::Node& node, const std::string& code,
-                         const std::string& message, const std::string& hint = {}) const {
-    throw core::Error("display-profile." + code, message, loc(node), hint);
-  }
-
-  // Every key of `map` must be one of `known`; returns nothing, fails on the first stranger.
-  void checkKeys(const YAML::Node& map, const std::string& where,
-                 const std::vector<std::string>& known) const {
-    for (const auto& entry : map) {
-      std::string key = entry.first.as<std::string>();
-      if (std::find(known.begin(), known.end(), key) != known.end()) continue;
-      std::string best;
-      int bestDistance = 3;
-      for (const auto& candidate : known) {
-        int d = editDistance(key, candidate);
-        if (d < bestDistance) bestDistance = d, best = candidate;
-      }
-      std::string hint = best.empty()
-                             ? fmt::format("known keys {}: {}", where, fmt::join(known, ", "))
-                             : fmt::format("did you mean '{}'?", best);
-      fail(entry.first, "unknown-key", fmt::format("unknown key '{}' {}", key, where), hint);
-    }
-  }
-
-  void requireMap(const YAML::Node& node, const std::string& what) const {
-    if (!node.IsMap())
-      fail(node, "type", fmt::format("{} must be a mapping of keys to values", what));
-  }
+  explicit ProfileParser(std::string file) : YamlChecks(std::move(file), "display-profile") {}
 
   double number(const YAML::Node& node, const std::string& what) const {
     if (!node.IsScalar()) fail(node, "type", fmt::format("{} must be a number", what));
@@ -130,24 +80,15 @@ class ProfileParser {
   }
 
   DisplayProfile parse(const std::string& text) {
-    YAML::Node root;
-    try {
-      root = YAML::Load(text);
-    } catch (const YAML::ParserException& e) {
-      throw core::Error("display-profile.syntax", e.msg,
-                        core::FileLoc{m_file, e.mark.line + 1, e.mark.column + 1},
-                        "check the indentation and the brackets near this place");
-    }
-    if (!root || root.IsNull())
-      throw core::Error("display-profile.empty", "the display profile is empty", {m_file, 0, 0},
-                        "see docs/display.md for a complete example");
+    const YAML::Node root = load(text, "check the indentation and the brackets near this place",
+                                 "display profile", "see docs/display.md for a complete example");
     requireMap(root, "a display profile");
     checkKeys(root, "at the top level",
               {"display_profile", "name", "measured", "notes", "screen", "viewing_distance_cm",
                "white_cd_m2", "black_cd_m2", "background", "bit_depth", "response"});
 
     DisplayProfile profile;
-    profile.sourceFile = m_file;
+    profile.sourceFile = file();
     profile.measured = true;
     profile.name = "";
 
@@ -164,7 +105,7 @@ class ProfileParser {
       if (!node.IsScalar()) fail(node, "type", "name must be a text");
       profile.name = node.Scalar();
     }
-    if (profile.name.empty()) profile.name = std::filesystem::path(m_file).stem().string();
+    if (profile.name.empty()) profile.name = std::filesystem::path(file()).stem().string();
 
     parseScreen(root, profile);
 
@@ -312,8 +253,6 @@ class ProfileParser {
     }
   }
 
- private:
-  std::string m_file;
 };
 
 }  // namespace

@@ -2,6 +2,7 @@
 
 #include "core/error.hpp"
 #include "core/file_io.hpp"
+#include "experiments/yaml_checks.hpp"
 #include "core/rng.hpp"
 
 #include <fmt/format.h>
@@ -20,36 +21,9 @@ namespace {
 
 constexpr std::size_t kMaxModelBytes = 1 << 20;
 
-class ModelParser {
+class ModelParser : YamlChecks {
  public:
-  explicit ModelParser(std::string file) : m_file(std::move(file)) {}
-
-  core::FileLoc loc(const YAML::Node& node) const {
-    YAML::Mark mark = node.Mark();
-    if (mark.is_null()) return {m_file, 0, 0};
-    return {m_file, mark.line + 1, mark.column + 1};
-  }
-
-  [[noreturn]] void fail(const YAML::Node& node, const std::string& code,
-                         const std::string& message, const std::string& hint = {}) const {
-    throw core::Error("observer." + code, message, loc(node), hint);
-  }
-
-  void requireMap(const YAML::Node& node, const std::string& what) const {
-    if (!node.IsMap())
-      fail(node, "type", fmt::format("{} must be a mapping of keys to values", what));
-  }
-
-  void checkKeys(const YAML::Node& map, const std::string& where,
-                 const std::vector<std::string>& known) const {
-    for (const auto& entry : map) {
-      if (!entry.first.IsScalar()) fail(entry.first, "type", "keys must be plain names");
-      std::string key = entry.first.as<std::string>();
-      if (std::find(known.begin(), known.end(), key) == known.end())
-        fail(entry.first, "unknown-key", fmt::format("unknown key '{}' {}", key, where),
-             fmt::format("known keys {}: {}", where, fmt::join(known, ", ")));
-    }
-  }
+  explicit ModelParser(std::string file) : YamlChecks(std::move(file), "observer") {}
 
   double number(const YAML::Node& node, const std::string& what, double lo, double hi) const {
     if (!node.IsScalar()) fail(node, "type", fmt::format("{} must be a number", what));
@@ -65,41 +39,28 @@ class ModelParser {
     return value;
   }
 
-  std::string text(const YAML::Node& node, const std::string& what) const {
-    if (!node.IsScalar()) fail(node, "type", fmt::format("{} must be text", what));
-    return node.Scalar();
-  }
-
   ObserverModel parse(const std::string& source) {
-    YAML::Node root;
-    try {
-      root = YAML::Load(source);
-    } catch (const YAML::ParserException& e) {
-      throw core::Error("observer.syntax", e.msg,
-                        core::FileLoc{m_file, e.mark.line + 1, e.mark.column + 1},
-                        "fix the YAML syntax at that place");
-    }
-    if (!root || root.IsNull())
-      throw core::Error("observer.empty", "the observer model is empty", {m_file});
+    const YAML::Node root =
+        load(source, "fix the YAML syntax at that place", "observer model", "");
     requireMap(root, "an observer model");
     checkKeys(root, "at the top level", {"observer", "name", "description", "ratings", "two_afc"});
     ObserverModel m;
-    m.sourceFile = m_file;
+    m.sourceFile = file();
     m.text = source;
     if (!root["observer"])
-      throw core::Error("observer.format", "the file does not start with 'observer: 1'", {m_file},
+      throw core::Error("observer.format", "the file does not start with 'observer: 1'", {file()},
                         "observer models begin with the line 'observer: 1'");
     double version = number(root["observer"], "observer (the format version)", 1, 1e9);
     if (version != ObserverModel::kFormatVersion)
       fail(root["observer"], "format",
            fmt::format("observer model format {} is not understood (this apparatus reads {})",
                        version, ObserverModel::kFormatVersion));
-    if (!root["name"]) throw core::Error("observer.missing", "the model has no 'name'", {m_file});
+    if (!root["name"]) throw core::Error("observer.missing", "the model has no 'name'", {file()});
     m.name = text(root["name"], "name");
     if (root["description"]) m.description = text(root["description"], "description");
     if (!root["ratings"] && !root["two_afc"])
       throw core::Error("observer.missing", "the model has neither 'ratings' nor 'two_afc'",
-                        {m_file},
+                        {file()},
                         "add a ratings block for rating protocols, two_afc for 2AFC protocols");
     if (const YAML::Node r = root["ratings"]) {
       requireMap(r, "ratings");
@@ -166,8 +127,6 @@ class ModelParser {
     return m;
   }
 
- private:
-  std::string m_file;
 };
 
 double normal(core::Pcg32& rng) {

@@ -125,6 +125,15 @@ TEST_CASE("profile mistakes name their line and what to change", "[display][prof
     CHECK(e.location().column == 1);
     CHECK_THAT(e.hint(), Catch::Contains("white_cd_m2"));
   }
+  SECTION("a key that is no name (a tag on an empty key)") {
+    core::Error e = parseError(
+        "display_profile: 1\nscreen: {width_cm: 59.8, !esolution: [2560, 1440]}\n"
+        "response: {model: srgb}\n");
+    CHECK(e.code() == "display-profile.type");
+    CHECK(e.location().line == 2);
+    CHECK_THAT(e.message(), Catch::Contains("in 'screen'"));
+    CHECK_THAT(e.hint(), Catch::Contains("resolution"));
+  }
   SECTION("gamma out of range") {
     core::Error e = parseError(kValidHead + "response:\n  model: gamma\n  gamma: [2.2, 9, 2.2]\n");
     CHECK(e.code() == "display-profile.range");
