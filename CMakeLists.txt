@@ -40,6 +40,9 @@ endif()
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_SOURCE_DIR}/cmake")
 include(ApparatusDependencies)
 include(ApparatusModule)
+if(APPARATUS_BUILD_FUZZERS)
+  include(ApparatusFuzz)
+endif()
 
 # Software version recorded in manifests and session logs.
 set(APPARATUS_GIT_REVISION "unknown")
