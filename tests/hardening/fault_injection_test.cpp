@@ -11,6 +11,7 @@
 #include "fault_support.hpp"
 #include "stimuli/generate.hpp"
 #include "stimuli/manifest.hpp"
+#include "support/test_protocols.hpp"
 
 #include <catch2/catch.hpp>
 #include <fmt/format.h>
@@ -25,29 +26,6 @@ using namespace apparatus;
 namespace fs = std::filesystem;
 
 namespace {
-
-// Four small stimuli of two frames each: a second or two of rendering.
-const char* kSetProtocol = R"(apparatus: 1
-name: fault-set
-stimuli:
-  space:
-    alpha_w: [0.08, 0.2]
-    ratio_n: [0.25, 0.75]
-  material:
-    model: hazy-gloss
-    alpha_n: 0.0396
-    alpha_w: alpha_w
-    k_n: ratio_n * 0.95
-    k_w: (1 - ratio_n) * 0.95
-  shape: {kind: blob, seed: 3}
-  lighting: {kind: envmap, envmap: assets/envmaps/venice.exr}
-  animation: {kind: rock, frames: 2, fps: 24, amplitude_deg: 20}
-  render: {size: [24, 24], min_spp: 4, max_spp: 8}
-experiment:
-  task: rating
-  scales:
-    - {name: glossy, left: matte, right: glossy}
-)";
 
 const char* kSessionProtocol = R"(apparatus: 1
 name: fault-session
@@ -126,7 +104,7 @@ struct SessionStudy {
 TEST_CASE("a full disk during generation stops it cleanly; with space the same command finishes",
           "[hardening][fault][disk]") {
   test::TempDir dir;
-  core::writeFileAtomic(dir / "set.yaml", kSetProtocol);
+  core::writeFileAtomic(dir / "set.yaml", test::kTinySetProtocol);
   // The reference: the whole set generated where there is room.
   const std::string reference = dir / "reference";
   auto ok = test::runApparatus({"generate", dir / "set.yaml", "--out", reference, "--threads", "1"});
@@ -251,7 +229,7 @@ TEST_CASE("an unwritable output folder is refused with the folder's name and not
     return;
   }
   test::TempDir dir;
-  core::writeFileAtomic(dir / "set.yaml", kSetProtocol);
+  core::writeFileAtomic(dir / "set.yaml", test::kTinySetProtocol);
   fs::create_directories(dir / "locked");
   test::openToEveryone(dir.path());  // nobody may read everything, but write nowhere
   SECTION("apparatus generate") {

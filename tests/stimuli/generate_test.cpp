@@ -4,6 +4,7 @@
 #include "protocols/protocol.hpp"
 #include "stimuli/generate.hpp"
 #include "support/run_command.hpp"
+#include "support/test_protocols.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -23,30 +24,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const char* kTinyProtocol = R"(apparatus: 1
-name: tiny-set
-stimuli:
-  space:
-    alpha_w: [0.08, 0.2]
-    ratio_n: [0.25, 0.75]
-  material:
-    model: hazy-gloss
-    alpha_n: 0.0396
-    alpha_w: alpha_w
-    k_n: ratio_n * 0.95
-    k_w: (1 - ratio_n) * 0.95
-  shape: {kind: blob, seed: 3}
-  lighting: {kind: envmap, envmap: assets/envmaps/venice.exr}
-  animation: {kind: rock, frames: 2, fps: 24, amplitude_deg: 20}
-  render: {size: [24, 24], min_spp: 4, max_spp: 8}
-experiment:
-  task: rating
-  scales:
-    - {name: glossy, left: matte, right: glossy}
-)";
-
 protocols::Protocol tinyProtocol(const test::TempDir& dir) {
-  core::writeFileAtomic(dir / "tiny.yaml", kTinyProtocol);
+  core::writeFileAtomic(dir / "tiny.yaml", test::kTinySetProtocol);
   return protocols::load(dir / "tiny.yaml");
 }
 
@@ -153,7 +132,7 @@ TEST_CASE("sharded generation merged equals the unsharded set", "[stimuli][gener
 
   // A shard from another protocol is refused.
   test::TempDir other;
-  std::string text = kTinyProtocol;
+  std::string text = test::kTinySetProtocol;
   text.replace(text.find("seed: 3"), 7, "seed: 4");
   core::writeFileAtomic(other / "tiny.yaml", text);
   stimuli::GenerateOptions foreign;
@@ -165,7 +144,7 @@ TEST_CASE("sharded generation merged equals the unsharded set", "[stimuli][gener
 
 TEST_CASE("a killed generation leaves a manifest of complete stimuli only", "[stimuli][generate][kill]") {
   test::TempDir dir;
-  core::writeFileAtomic(dir / "tiny.yaml", kTinyProtocol);
+  core::writeFileAtomic(dir / "tiny.yaml", test::kTinySetProtocol);
   const std::string out = dir / "set";
   int killedEarly = 0;
   for (int attempt = 0; attempt < 6; ++attempt) {
