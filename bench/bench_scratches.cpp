@@ -6,12 +6,15 @@
 //
 // Timings are medians of interleaved runs (A B A B ...) in this one process. --figures writes
 // the PNG figures (brushed and scratched plates, orientations, V-groove vs rounded, close-up
-// vs distant, NDF-only comparison) into DIR.
+// vs distant, NDF-only comparison with deep grooves, scratched blobs) into DIR, tone mapped
+// with one exposure for all of them, and prints the mean radiance of the NDF-only comparison.
+#include "core/color.hpp"
 #include "core/png_io.hpp"
 #include "materials/hazy_gloss.hpp"
 #include "materials/scratch_table_cache.hpp"
 #include "materials/scratched.hpp"
 #include "renderer/render.hpp"
+#include "stimuli/synthesize.hpp"
 
 #include <fmt/format.h>
 
@@ -126,7 +129,11 @@ void tableTimes(const Options& o) {
       "   single thread, median of {}:\n",
       o.quick ? 1 : 3);
   const std::vector<m::ScratchProfile> profiles = {
-      m::vGrooveProfile(20, 6), m::vGrooveProfile(20, 20), m::roundedProfile(20, 6),
+      m::vGrooveProfile(20, 6),
+      m::vGrooveProfile(20, m::vGrooveDepthForOpening(20, 90)),
+      m::vGrooveProfile(20, m::vGrooveDepthForOpening(20, 60)),
+      m::vGrooveProfile(20, 20),
+      m::roundedProfile(20, 6),
       m::gaussianProfile(20, 8),
       m::profileFromPolyline({0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20},
                              {0, -1.5, -3.5, -5, -5.6, -5.8, -5.2, -4.4, -2.8, -1.2, 0},
@@ -192,65 +199,189 @@ void renderCost(const Options& o) {
   fmt::print("\n");
 }
 
-constexpr double kBackground = 0.2140;  // linear value that sRGB-encodes to mid grey
+// ---- figures -------------------------------------------------------------------------------
+// One view for every plate figure: the plate tipped back by 15 degrees toward a camera 20
+// degrees above the horizon, the studio probe turned so that the plate mirrors its softbox in
+// its upper right corner and the dark curtains elsewhere, and the spot lamp lies where the
+// scratch cones catch it. One exposure for every figure (from the plain plate), so that panels
+// compare across figures as well as within them.
+constexpr double kFigurePitchDeg = -15;  // negative: the plate's normal turns up
+constexpr double kFigureElevationDeg = 20;
+constexpr double kFigureProbeDeg = -60;
+constexpr double kBackground = 0.5;  // display value around the object: mid grey
 
-void paste(core::Image& strip, int x0, int y0, const Film& film, double exposure) {
-  for (int y = 0; y < film.height; ++y)
-    for (int x = 0; x < film.width; ++x) {
-      const std::size_t p = std::size_t(y) * film.width + x;
-      for (int c = 0; c < 3; ++c)
-        strip.at(c, x0 + x, y0 + y) = std::clamp(
-            float(exposure * film.rgb[3 * p + c] + (1 - film.alpha[p]) * kBackground), 0.0f, 1.0f);
-    }
+Scene figurePlate(std::shared_ptr<const m::Bsdf> material, double framing = 1.15) {
+  Scene scene = plate(std::move(material), framing, kFigureElevationDeg);
+  scene.pose.pitchDeg = kFigurePitchDeg;
+  std::get<EnvironmentMapLight>(scene.lighting).rotationDeg = kFigureProbeDeg;
+  return scene;
 }
 
-void figureRow(const std::string& file, const std::vector<Scene>& scenes, const Options& o,
-               int size, double exposure = 1.0) {
-  core::Image strip(int(scenes.size()) * size, size, {"R", "G", "B"});
+// A blob 10 cm across (cmPerUnit 5) as the scratched-metal protocol would give it, in the same
+// light and from the same height as the plates.
+Scene figureBlob(std::shared_ptr<const m::Bsdf> material) {
+  Scene scene = plate(std::move(material), 1.15, kFigureElevationDeg);
+  BlobShape blob;
+  blob.seed = 3;
+  scene.shape = blob;
+  std::get<EnvironmentMapLight>(scene.lighting).rotationDeg = kFigureProbeDeg;
+  return scene;
+}
+
+struct Panels {
+  std::vector<Film> films;
+};
+
+// Panels are sampled adaptively toward a noise target in the figure's own display transform
+// (2 code values of 255), from 128 up to 1024 samples per pixel: the probe's small lamp seen
+// through the narrow scratch cones needs many samples where it shows, few elsewhere, and a
+// pixel must start with enough samples that a rare hit of the lamp is not taken for a
+// converged black pixel.
+Panels renderPanels(const std::string& file, const std::vector<Scene>& scenes, const Options& o,
+                    int size, double exposure) {
+  Panels out;
   for (std::size_t i = 0; i < scenes.size(); ++i) {
-    RenderSettings s = fixedSpp(size, o.quick ? 32 : 96, o.threads);
+    RenderSettings s = fixedSpp(size, 0, o.threads);
+    s.display = {exposure, ToneOperator::Filmic, TransferCurve::Srgb};
+    s.noiseTarget = 2;
+    s.minSpp = o.quick ? 16 : 128;
+    s.maxSpp = o.quick ? 128 : 1024;
     const double t0 = now();
-    Film film = Renderer(scenes[i]).renderFrame(0, s);
-    paste(strip, int(i) * size, 0, film, exposure);
-    fmt::print("   {} panel {}: {:.1f} s\n", file, i + 1, now() - t0);
+    out.films.push_back(Renderer(scenes[i]).renderFrame(0, s));
+    fmt::print("   {} panel {}: {:.1f} s, {:.0f} samples per pixel on average\n", file, i + 1,
+               now() - t0, out.films.back().stats.sppMean);
   }
-  core::writePng(o.figures + "/" + file, strip);
+  return out;
+}
+
+// The exposure that shows the given luminance percentile of `scene` (rendered with 64 samples
+// per pixel) at 0.8 of the filmic curve's range, before the sRGB encoding.
+double exposureFor(const Scene& scene, const Options& o, int size, double percentile) {
+  const core::Image image = Renderer(scene).renderFrame(0, fixedSpp(size, 64, o.threads)).toImage();
+  return stimuli::exposureFromPercentile({&image}, percentile, 0.8, ToneOperator::Filmic);
+}
+
+// Luminance averaged over the pixels the object covers (radiance / coverage).
+double meanRadiance(const Film& film) {
+  double sum = 0, cover = 0;
+  for (std::size_t p = 0; p < film.alpha.size(); ++p) {
+    sum += core::luminance(film.rgb[3 * p], film.rgb[3 * p + 1], film.rgb[3 * p + 2]);
+    cover += film.alpha[p];
+  }
+  return cover > 0 ? sum / cover : 0;
+}
+
+// The panels side by side through the filmic display transform, over a mid-grey background.
+void writeStrip(const std::string& file, const Panels& panels, const Options& o, double exposure) {
+  const DisplayTransform display{exposure, ToneOperator::Filmic, TransferCurve::Srgb};
+  const int size = panels.films.front().width;
+  core::Image strip(int(panels.films.size()) * size, size, {"R", "G", "B"});
+  for (std::size_t i = 0; i < panels.films.size(); ++i) {
+    const Film& film = panels.films[i];
+    for (int y = 0; y < film.height; ++y)
+      for (int x = 0; x < film.width; ++x) {
+        const std::size_t p = std::size_t(y) * film.width + x;
+        const double a = film.alpha[p];
+        for (int c = 0; c < 3; ++c) {
+          const double shown = a > 0 ? display.apply(film.rgb[3 * p + c] / a) : 0;
+          strip.at(c, int(i) * size + x, y) = float(a * shown + (1 - a) * kBackground);
+        }
+      }
+  }
+  core::PngWriteOptions png;
+  png.encodeSrgb = false;  // the display transform encoded it already
+  png.tagSrgb = true;
+  core::writePng(o.figures + "/" + file, strip, png);
 }
 
 void figures(const Options& o) {
   fmt::print("3. Figures into {}:\n", o.figures);
-  const int size = o.quick ? 160 : 240;
+  const int size = o.quick ? 160 : 240, wide = o.quick ? 128 : 200;
   auto vgroove = scratchBrdf(m::vGrooveProfile(20, 6));
   auto rounded = scratchBrdf(m::roundedProfile(20, 6));
-  auto vgrooveSingle = scratchBrdf(m::vGrooveProfile(20, 6), false);
   const std::vector<LayerSpec> brushed = {{30, 3, 150, 3}};
   const std::vector<LayerSpec> scratches = {{20, 60, 12, 1.5}};
+
+  // One exposure for the plates, from the plain plate's 97th percentile; the blobs, which
+  // mirror the whole probe and its lamp, get theirs from the plain blob's 85th percentile.
+  const double exposure = exposureFor(figurePlate(wardBase()), o, size, 97);
+  const double blobExposure = exposureFor(figureBlob(wardBase()), o, size, 85);
+  fmt::print(
+      "   exposure {:.3f} for the plates (the plain plate's 97th luminance percentile at 0.8 "
+      "through the filmic curve), {:.3f} for the blobs (the plain blob's 85th)\n",
+      exposure, blobExposure);
+
   // Brushed (dense, one direction) and scratched (sparse, many directions), plain for reference.
-  figureRow("scratches_brushed_scratched.png",
-            {plate(wardBase()), plate(scratched(vgroove, brushed, 20)),
-             plate(scratched(vgroove, scratches, 20))},
-            o, size);
+  writeStrip("scratches_brushed_scratched.png",
+             renderPanels("scratches_brushed_scratched.png",
+                          {figurePlate(wardBase()), figurePlate(scratched(vgroove, brushed, 20)),
+                           figurePlate(scratched(vgroove, scratches, 20))},
+                          o, size, exposure),
+             o, exposure);
   // One layer turned to 0, 45 and 90 degrees.
-  figureRow("scratches_orientations.png",
-            {plate(scratched(vgroove, {{0, 0, 30, 2}}, 20)),
-             plate(scratched(vgroove, {{45, 0, 30, 2}}, 20)),
-             plate(scratched(vgroove, {{90, 0, 30, 2}}, 20))},
-            o, size);
+  writeStrip("scratches_orientations.png",
+             renderPanels("scratches_orientations.png",
+                          {figurePlate(scratched(vgroove, {{0, 0, 30, 2}}, 20)),
+                           figurePlate(scratched(vgroove, {{45, 0, 30, 2}}, 20)),
+                           figurePlate(scratched(vgroove, {{90, 0, 30, 2}}, 20))},
+                          o, size, exposure),
+             o, exposure);
   // V-groove vs rounded profile, same layers.
-  figureRow("scratches_profiles.png",
-            {plate(scratched(vgroove, {{20, 45, 25, 1.5}}, 20)),
-             plate(scratched(rounded, {{20, 45, 25, 1.5}}, 20))},
-            o, size);
-  // Distant and close-up views of the same plate: the camera 8 times closer.
-  figureRow("scratches_distance.png",
-            {plate(scratched(vgroove, {{20, 45, 25, 1.5}}, 20), 1.15),
-             plate(scratched(vgroove, {{20, 45, 25, 1.5}}, 20), 0.4),
-             plate(scratched(vgroove, {{20, 45, 25, 1.5}}, 20), 0.14)},
-            o, size);
-  // Full simulation vs the NDF-only variant (single scattering, no inter-reflections).
-  figureRow("scratches_ndf_comparison.png",
-            {plate(scratched(vgroove, brushed, 20)), plate(scratched(vgrooveSingle, brushed, 20))},
-            o, size);
+  writeStrip("scratches_profiles.png",
+             renderPanels("scratches_profiles.png",
+                          {figurePlate(scratched(vgroove, {{20, 45, 25, 1.5}}, 20)),
+                           figurePlate(scratched(rounded, {{20, 45, 25, 1.5}}, 20))},
+                          o, size, exposure),
+             o, exposure);
+  // Distant and close-up views of the same plate: the camera 3 and 8 times closer.
+  writeStrip("scratches_distance.png",
+             renderPanels("scratches_distance.png",
+                          {figurePlate(scratched(vgroove, {{20, 45, 25, 1.5}}, 20), 1.15),
+                           figurePlate(scratched(vgroove, {{20, 45, 25, 1.5}}, 20), 0.4),
+                           figurePlate(scratched(vgroove, {{20, 45, 25, 1.5}}, 20), 0.14)},
+                          o, size, exposure),
+             o, exposure);
+
+  // Full simulation vs the NDF-only variant (single scattering, no inter-reflections), on deep
+  // grooves where most light bounces more than once: V-grooves opening at 90 and 60 degrees,
+  // brushed densely (80 % of the surface). The shallow 20 x 6 um groove of the other figures is
+  // measured too, without a figure.
+  const std::vector<LayerSpec> denseBrushed = {{30, 3, 400, 3}};
+  struct Pair {
+    std::string name;
+    m::ScratchProfile profile;
+  };
+  const std::vector<Pair> pairs = {
+      {"V-groove opening 90 deg (20 x 10 um)",
+       m::vGrooveProfile(20, m::vGrooveDepthForOpening(20, 90))},
+      {"V-groove opening 60 deg (20 x 17.3 um)",
+       m::vGrooveProfile(20, m::vGrooveDepthForOpening(20, 60))},
+      {"V-groove 20 x 6 um (opening 118 deg)", m::vGrooveProfile(20, 6)}};
+  std::vector<Scene> ndfScenes;
+  for (const Pair& p : pairs) {
+    ndfScenes.push_back(figurePlate(scratched(scratchBrdf(p.profile), denseBrushed, 20)));
+    ndfScenes.push_back(figurePlate(scratched(scratchBrdf(p.profile, false), denseBrushed, 20)));
+  }
+  Panels ndf = renderPanels("scratches_ndf_comparison.png", ndfScenes, o, wide, exposure);
+  fmt::print("   mean radiance over the plate, full simulation / NDF-only (80 % scratched):\n");
+  for (std::size_t i = 0; i < pairs.size(); ++i) {
+    const double full = meanRadiance(ndf.films[2 * i]), single = meanRadiance(ndf.films[2 * i + 1]);
+    fmt::print("   {:<40} full {:.4f}  NDF-only {:.4f}  ratio {:.2f}\n", pairs[i].name, full,
+               single, full / single);
+  }
+  ndf.films.resize(4);  // the figure shows the two deep grooves
+  writeStrip("scratches_ndf_comparison.png", ndf, o, exposure);
+
+  // Scratched blobs, with the scratched-metal protocol's material (aluminium, mirror-like Ward
+  // base, 20 x 6 um V-grooves at 30 degrees, 15 mm long): plain, brushed at the protocol's
+  // highest density (80 per cm, no spread) and worn (20 per cm over +-45 degrees).
+  writeStrip(
+      "scratches_blob.png",
+      renderPanels("scratches_blob.png",
+                   {figureBlob(wardBase()), figureBlob(scratched(vgroove, {{30, 0, 80, 1.5}}, 20)),
+                    figureBlob(scratched(vgroove, {{30, 45, 20, 1.5}}, 20))},
+                   o, size, blobExposure),
+      o, blobExposure);
 }
 
 }  // namespace
