@@ -25,7 +25,16 @@ target_compile_definitions(apparatus_tests PRIVATE
 add_dependencies(apparatus_tests apparatus)
 apparatus_warnings(apparatus_tests)
 set_target_properties(apparatus_tests PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}")
-catch_discover_tests(apparatus_tests WORKING_DIRECTORY "${PROJECT_BINARY_DIR}")
+if(APPARATUS_SANITIZE)
+  # Leaks inside Debian's libraries (caches they keep until exit) are not ours: lsan.supp says
+  # which. The CLI the tests start inherits the setting.
+  set(APPARATUS_LSAN_OPTIONS
+      "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp:print_suppressions=0")
+  catch_discover_tests(apparatus_tests WORKING_DIRECTORY "${PROJECT_BINARY_DIR}"
+                       PROPERTIES ENVIRONMENT "${APPARATUS_LSAN_OPTIONS}")
+else()
+  catch_discover_tests(apparatus_tests WORKING_DIRECTORY "${PROJECT_BINARY_DIR}")
+endif()
 
 # Tests that are scripts around the real CLI or real services live in their folders.
 file(GLOB script_tests CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*/CMakeLists.txt")
