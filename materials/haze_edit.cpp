@@ -17,7 +17,8 @@ void validateHazeEdit(const HazyGlossParams& params, double gain) {
 }
 
 HazeEdit::HazeEdit(const HazyGlossParams& params, double haloGain)
-    : m_params(params),
+    : WardMixtureBsdf(params.variant),
+      m_params(params),
       m_halo(haloDecomposition(params.alphaN, params.alphaW, params.kN, params.kW)),
       m_gain(haloGain) {
   APPARATUS_CHECK_GE(haloGain, 0.0);
@@ -48,30 +49,6 @@ Rgb HazeEdit::evalWith(const WardGeometry& g) const {
   Rgb f = p.fresnel * (p.central + m_gain * p.halo);
   if (m_hasDiffuse) f += m_params.diffuse * core::kInvPi;
   return f;
-}
-
-Rgb HazeEdit::eval(const Vec3& wo, const Vec3& wi) const {
-  auto g = wardGeometry(wo, wi, m_params.variant);
-  if (!g) return {};
-  return evalWith(*g);
-}
-
-double HazeEdit::pdf(const Vec3& wo, const Vec3& wi) const {
-  auto g = wardGeometry(wo, wi, m_params.variant);
-  if (!g) return 0;
-  return m_sampler.pdf(*g, wi);
-}
-
-std::optional<BsdfSample> HazeEdit::sample(const Vec3& wo, double u1, double u2,
-                                           double uLobe) const {
-  if (wo.z <= 0) return std::nullopt;
-  auto wi = m_sampler.sampleDirection(wo, u1, u2, uLobe);
-  if (!wi) return std::nullopt;
-  auto g = wardGeometry(wo, *wi, m_params.variant);
-  if (!g) return std::nullopt;
-  const double p = m_sampler.pdf(*g, *wi);
-  if (!(p > 0)) return std::nullopt;
-  return BsdfSample{*wi, evalWith(*g), p};
 }
 
 std::vector<std::vector<std::string>> HazeEdit::layerSets() const {

@@ -28,14 +28,10 @@ namespace apparatus::materials {
 // Throws core::Error "material.bad-parameter" for a bad material or a negative gain.
 void validateHazeEdit(const HazyGlossParams& params, double gain);
 
-class HazeEdit final : public Bsdf {
+class HazeEdit final : public WardMixtureBsdf<HazeEdit> {
  public:
   HazeEdit(const HazyGlossParams& params, double haloGain);
 
-  Rgb eval(const Vec3& wo, const Vec3& wi) const override;
-  double pdf(const Vec3& wo, const Vec3& wi) const override;
-  std::optional<BsdfSample> sample(const Vec3& wo, double u1, double u2,
-                                   double uLobe) const override;
   std::vector<std::vector<std::string>> layerSets() const override;
   void evalLayerSet(int set, const Vec3& wo, const Vec3& wi, std::span<Rgb> out) const override;
 
@@ -44,6 +40,7 @@ class HazeEdit final : public Bsdf {
   double haloGain() const { return m_gain; }
 
  private:
+  friend class WardMixtureBsdf<HazeEdit>;
   struct Parts {
     Rgb fresnel;
     double central;
@@ -55,7 +52,6 @@ class HazeEdit final : public Bsdf {
   HazyGlossParams m_params;
   HaloDecomposition m_halo;
   double m_gain;
-  WardMixtureSampler m_sampler;
   bool m_hasDiffuse = false;
 };
 

@@ -35,7 +35,8 @@ void validateHazyGloss(const HazyGlossParams& p) {
 }
 
 HazyGloss::HazyGloss(const HazyGlossParams& params)
-    : m_params(params),
+    : WardMixtureBsdf(params.variant),
+      m_params(params),
       m_halo(haloDecomposition(params.alphaN, params.alphaW, params.kN, params.kW)) {
   APPARATUS_CHECK_GT(params.alphaN, 0.0);
   APPARATUS_CHECK_GT(params.alphaW, 0.0);
@@ -71,30 +72,6 @@ double HazyGloss::specular(const Vec3& wo, const Vec3& wi) const {
   if (!g) return 0;
   return wardIsotropicValue(*g, m_params.kN, m_params.alphaN) +
          wardIsotropicValue(*g, m_params.kW, m_params.alphaW);
-}
-
-Rgb HazyGloss::eval(const Vec3& wo, const Vec3& wi) const {
-  auto g = wardGeometry(wo, wi, m_params.variant);
-  if (!g) return {};
-  return evalWith(*g);
-}
-
-double HazyGloss::pdf(const Vec3& wo, const Vec3& wi) const {
-  auto g = wardGeometry(wo, wi, m_params.variant);
-  if (!g) return 0;
-  return m_sampler.pdf(*g, wi);
-}
-
-std::optional<BsdfSample> HazyGloss::sample(const Vec3& wo, double u1, double u2,
-                                            double uLobe) const {
-  if (wo.z <= 0) return std::nullopt;
-  auto wi = m_sampler.sampleDirection(wo, u1, u2, uLobe);
-  if (!wi) return std::nullopt;
-  auto g = wardGeometry(wo, *wi, m_params.variant);
-  if (!g) return std::nullopt;
-  const double p = m_sampler.pdf(*g, *wi);
-  if (!(p > 0)) return std::nullopt;
-  return BsdfSample{*wi, evalWith(*g), p};
 }
 
 std::vector<std::vector<std::string>> HazyGloss::layerSets() const {
@@ -146,16 +123,6 @@ void HazyGloss::evalLayerSets(const Vec3& wo, const Vec3& wi, std::span<const in
     layerSetFrom(int(set), *g, fr, narrow, wide, out.subspan(offset, n));
     offset += n;
   }
-}
-
-Rgb HazyGloss::evalWithPdf(const Vec3& wo, const Vec3& wi, double& pdfOut) const {
-  auto g = wardGeometry(wo, wi, m_params.variant);
-  if (!g) {
-    pdfOut = 0;
-    return {};
-  }
-  pdfOut = m_sampler.pdf(*g, wi);
-  return evalWith(*g);
 }
 
 }  // namespace apparatus::materials

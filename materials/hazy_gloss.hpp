@@ -27,6 +27,7 @@
 #include "materials/halo.hpp"
 #include "materials/ward.hpp"
 #include "materials/ward_mixture.hpp"
+#include "materials/ward_mixture_bsdf.hpp"
 
 namespace apparatus::materials {
 
@@ -43,7 +44,7 @@ struct HazyGlossParams {
 // Throws core::Error "material.bad-parameter" naming the first parameter out of range.
 void validateHazyGloss(const HazyGlossParams& params);
 
-class HazyGloss final : public Bsdf {
+class HazyGloss final : public WardMixtureBsdf<HazyGloss> {
  public:
   static constexpr int kLobeLayers = 0;         // {"narrow", "wide"[, "diffuse"]}
   static constexpr int kCentralHaloLayers = 1;  // {"central", "halo"[, "diffuse"]}
@@ -51,13 +52,8 @@ class HazyGloss final : public Bsdf {
   // The parameters must be valid (validateHazyGloss); a bad set is a bug in the caller.
   explicit HazyGloss(const HazyGlossParams& params);
 
-  Rgb eval(const Vec3& wo, const Vec3& wi) const override;
-  double pdf(const Vec3& wo, const Vec3& wi) const override;
-  std::optional<BsdfSample> sample(const Vec3& wo, double u1, double u2,
-                                   double uLobe) const override;
   std::vector<std::vector<std::string>> layerSets() const override;
   void evalLayerSet(int set, const Vec3& wo, const Vec3& wi, std::span<Rgb> out) const override;
-  Rgb evalWithPdf(const Vec3& wo, const Vec3& wi, double& pdfOut) const override;
   void evalLayerSets(const Vec3& wo, const Vec3& wi, std::span<const int> setSizes,
                      std::span<Rgb> out) const override;
 
@@ -67,6 +63,7 @@ class HazyGloss final : public Bsdf {
   double specular(const Vec3& wo, const Vec3& wi) const;
 
  private:
+  friend class WardMixtureBsdf<HazyGloss>;
   Rgb fresnel(double cosThetaD) const;
   Rgb evalWith(const WardGeometry& g) const;
   // Layer set `set` from the shared parts (fr: Fresnel, narrow and wide: the two lobes).
@@ -75,7 +72,6 @@ class HazyGloss final : public Bsdf {
 
   HazyGlossParams m_params;
   HaloDecomposition m_halo;
-  WardMixtureSampler m_sampler;
   bool m_hasDiffuse = false;
   bool m_greyIor = true;
 };
