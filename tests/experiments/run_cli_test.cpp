@@ -209,8 +209,13 @@ TEST_CASE("apparatus run refuses bad input before the session starts", "[experim
     CHECK_FALSE(fs::exists(db));
   }
   SECTION("an unwritable database") {
-    if (::geteuid() != 0) {
-      // Without root, a read-only folder is enough.
+    if (!test::whyNobodyCannotRun().empty()) {
+      // Without root a read-only folder is enough. Root writes into one anyway and needs user
+      // nobody to test with, which cannot run a binary it cannot reach: then skip.
+      if (::geteuid() == 0) {
+        WARN("unwritable database: skipped: " << test::whyNobodyCannotRun());
+        return;
+      }
       fs::create_directories(s.dir / "locked");
       fs::permissions(s.dir / "locked", fs::perms(0555));
       auto denied = test::runApparatus({"run", s.protocol, "--stimuli", s.set, "--db",

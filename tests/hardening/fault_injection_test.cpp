@@ -224,8 +224,8 @@ TEST_CASE("a full disk during a session stops it with store.disk-full and loses 
 
 TEST_CASE("an unwritable output folder is refused with the folder's name and nothing written",
           "[hardening][fault][permissions]") {
-  if (::geteuid() != 0) {
-    WARN("not root: the permission tests run as user nobody and need root to switch; skipped");
+  if (const std::string why = test::whyNobodyCannotRun(); !why.empty()) {
+    WARN("the permission tests run as user nobody; skipped: " << why);
     return;
   }
   test::TempDir dir;

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -48,6 +49,21 @@ CommandResult runCommand(const std::string& program, const std::vector<std::stri
 
 CommandResult runApparatus(const std::vector<std::string>& args) {
   return runCommand(APPARATUS_BINARY, args);
+}
+
+std::string whyNobodyCannotRun() {
+  namespace fs = std::filesystem;
+  if (::geteuid() != 0) return "not root: switching to user nobody needs root";
+  for (const fs::path& start : {fs::path(APPARATUS_BINARY).parent_path(),
+                                fs::path(APPARATUS_SOURCE_DIR)}) {
+    for (fs::path p = fs::absolute(start); !p.empty(); p = p.parent_path()) {
+      struct stat st {};
+      if (::stat(p.c_str(), &st) == 0 && !(st.st_mode & S_IXOTH))
+        return "user nobody cannot enter " + p.string() + " (closed to other users)";
+      if (p == p.root_path()) break;
+    }
+  }
+  return "";
 }
 
 TempDir::TempDir(const std::string& prefix) {

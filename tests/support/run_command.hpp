@@ -17,6 +17,11 @@ CommandResult runCommand(const std::string& program, const std::vector<std::stri
 // Shorthand for the apparatus binary this suite was built with.
 CommandResult runApparatus(const std::vector<std::string>& args);
 
+// Why tests that switch to the unprivileged user `nobody` cannot run here, or "" when they can:
+// they need root to switch, and `nobody` must reach the apparatus binary and the source tree
+// (a checkout under a folder closed to other users, such as a mktemp -d folder, is not).
+std::string whyNobodyCannotRun();
+
 // A fresh empty folder under the system temporary folder, removed by the destructor.
 class TempDir {
  public:
