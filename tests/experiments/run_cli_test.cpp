@@ -2,17 +2,13 @@
 // bad input refused before the session starts with exit code 1 and the reason.
 #include "experiments/store.hpp"
 #include "stimulus_set_fixture.hpp"
+#include "support/child_process.hpp"
 #include "support/run_command.hpp"
 
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
-#include <fcntl.h>
-#include <sys/resource.h>
-#include <sys/stat.h>
-#include <sys/wait.h>
 #include <unistd.h>
-#include <csignal>
 #include <fstream>
 
 using namespace apparatus;
@@ -56,77 +52,6 @@ struct Study {
     std::ofstream(model) << kModel;
   }
 };
-
-// Runs the CLI as the unprivileged user `nobody` (permission checks do not apply to root).
-test::CommandResult runAsNobody(const std::vector<std::string>& args) {
-  test::TempDir capture("apparatus-nobody");
-  const std::string errPath = capture / "stderr";
-  pid_t pid = ::fork();
-  REQUIRE(pid >= 0);
-  if (pid == 0) {
-    int err = ::open(errPath.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
-    if (err < 0) _exit(126);
-    ::dup2(err, STDERR_FILENO);
-    int null = ::open("/dev/null", O_WRONLY);
-    ::dup2(null, STDOUT_FILENO);
-    if (::setgid(65534) != 0 || ::setuid(65534) != 0) _exit(125);
-    std::vector<char*> argv;
-    std::string program = APPARATUS_BINARY;
-    argv.push_back(program.data());
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    ::execv(program.c_str(), argv.data());
-    _exit(127);
-  }
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  test::CommandResult r;
-  r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  std::ifstream in(errPath);
-  r.err.assign(std::istreambuf_iterator<char>(in), {});
-  return r;
-}
-
-// Runs the CLI with every file it writes limited to `bytes` (a full disk, as far as the
-// program can tell: writes past the limit fail with EFBIG).
-test::CommandResult runWithFileLimit(const std::vector<std::string>& args, rlim_t bytes) {
-  test::TempDir capture("apparatus-full");
-  const std::string outPath = capture / "stdout", errPath = capture / "stderr";
-  pid_t pid = ::fork();
-  REQUIRE(pid >= 0);
-  if (pid == 0) {
-    int out = ::open(outPath.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
-    int err = ::open(errPath.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
-    if (out < 0 || err < 0) _exit(126);
-    ::dup2(out, STDOUT_FILENO);
-    ::dup2(err, STDERR_FILENO);
-    ::signal(SIGXFSZ, SIG_IGN);  // stays ignored across exec: writes fail with EFBIG instead
-    rlimit limit{bytes, bytes};
-    if (::setrlimit(RLIMIT_FSIZE, &limit) != 0) _exit(125);
-    std::vector<char*> argv;
-    std::string program = APPARATUS_BINARY;
-    argv.push_back(program.data());
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    ::execv(program.c_str(), argv.data());
-    _exit(127);
-  }
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  test::CommandResult r;
-  r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  std::ifstream o(outPath), e(errPath);
-  r.out.assign(std::istreambuf_iterator<char>(o), {});
-  r.err.assign(std::istreambuf_iterator<char>(e), {});
-  return r;
-}
-
-void openUp(const fs::path& root) {
-  // Let another user read the study files (the folders are private by default).
-  fs::permissions(root, fs::perms(0755));
-  for (const auto& e : fs::recursive_directory_iterator(root))
-    fs::permissions(e.path(), e.is_directory() ? fs::perms(0755) : fs::perms(0644));
-}
 
 }  // namespace
 
@@ -226,10 +151,11 @@ TEST_CASE("apparatus run refuses bad input before the session starts", "[experim
       fs::permissions(s.dir / "locked", fs::perms(0755));
       return;
     }
-    openUp(s.dir.path());
+    test::openToEveryone(s.dir.path());
     // A folder the user may not write into: the database cannot be created.
-    auto denied = runAsNobody({"run", s.protocol, "--stimuli", s.set, "--db", db, "--participant",
-                               "P01", "--observer", s.model});
+    auto denied = test::runChild({"run", s.protocol, "--stimuli", s.set, "--db", db,
+                                  "--participant", "P01", "--observer", s.model},
+                                 {.uid = test::kNobody});
     INFO(denied.err);
     CHECK(denied.exitCode == 1);
     CHECK_THAT(denied.err, Catch::Contains("store.unwritable"));
@@ -238,8 +164,9 @@ TEST_CASE("apparatus run refuses bad input before the session starts", "[experim
     // An existing study the user may read but not write.
     REQUIRE(runWith({"--participant", "P01", "--observer", s.model}).exitCode == 0);
     fs::permissions(db, fs::perms(0644));
-    auto readOnly = runAsNobody({"run", s.protocol, "--stimuli", s.set, "--db", db, "--participant",
-                                 "P02", "--observer", s.model});
+    auto readOnly = test::runChild({"run", s.protocol, "--stimuli", s.set, "--db", db,
+                                    "--participant", "P02", "--observer", s.model},
+                                   {.uid = test::kNobody});
     INFO(readOnly.err);
     CHECK(readOnly.exitCode == 1);
     CHECK_THAT(readOnly.err, Catch::Contains("store.unwritable"));
@@ -260,7 +187,7 @@ TEST_CASE("a full disk during a session stops it cleanly; it resumes once there 
   const std::vector<std::string> args = {"run",        s.protocol, "--stimuli",     s.set,
                                          "--db",       db,         "--participant", "P01",
                                          "--observer", s.model,    "--log-commits"};
-  auto full = runWithFileLimit(args, 256 * 1024);
+  auto full = test::runChild(args, {.fileSizeLimit = 256 * 1024});
   INFO(full.out << full.err);
   CHECK(full.exitCode == 1);
   CHECK_THAT(full.err, Catch::Contains("store.disk-full"));

@@ -81,13 +81,7 @@ Child spawn(const std::vector<std::string>& args, int trialMs) {
     ::dup2(devnull, STDERR_FILENO);
     ::setenv("APPARATUS_SIMULATED_TRIAL_MS", std::to_string(trialMs).c_str(), 1);
     ::setenv("APPARATUS_PROGRESS", "off", 1);
-    std::vector<char*> argv;
-    std::string program = APPARATUS_BINARY;
-    argv.push_back(program.data());
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    ::execv(program.c_str(), argv.data());
-    _exit(127);
+    test::execOrExit(APPARATUS_BINARY, args);
   }
   ::close(fds[1]);
   return {pid, fds[0]};

@@ -8,7 +8,7 @@
 #include "core/sha256.hpp"
 #include "experiments/store.hpp"
 #include "experiments/stimulus_set_fixture.hpp"
-#include "fault_support.hpp"
+#include "support/child_process.hpp"
 #include "stimuli/generate.hpp"
 #include "stimuli/manifest.hpp"
 #include "support/test_protocols.hpp"

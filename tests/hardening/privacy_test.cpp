@@ -3,7 +3,7 @@
 // its files are private (mode 0600) whatever the umask; the export carries no free text.
 #include "core/file_io.hpp"
 #include "experiments/stimulus_set_fixture.hpp"
-#include "fault_support.hpp"
+#include "support/child_process.hpp"
 
 #include <catch2/catch.hpp>
 #include <sqlite3.h>

@@ -5,7 +5,7 @@
 #include "experiments/session_lock.hpp"
 #include "experiments/store.hpp"
 #include "experiments/stimulus_set_fixture.hpp"
-#include "fault_support.hpp"
+#include "support/child_process.hpp"
 
 #include <catch2/catch.hpp>
 

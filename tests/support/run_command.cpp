@@ -19,6 +19,15 @@ static std::string slurp(const std::string& path) {
   return ss.str();
 }
 
+void execOrExit(const std::string& program, const std::vector<std::string>& args) {
+  std::vector<char*> argv;
+  argv.push_back(const_cast<char*>(program.c_str()));
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  ::execvp(program.c_str(), argv.data());
+  _exit(127);
+}
+
 CommandResult runCommand(const std::string& program, const std::vector<std::string>& args) {
   TempDir dir("apparatus-run");
   std::string outPath = dir / "stdout", errPath = dir / "stderr";
@@ -30,12 +39,7 @@ CommandResult runCommand(const std::string& program, const std::vector<std::stri
     if (!out || !err) _exit(127);
     ::dup2(fileno(out), STDOUT_FILENO);
     ::dup2(fileno(err), STDERR_FILENO);
-    std::vector<char*> argv;
-    argv.push_back(const_cast<char*>(program.c_str()));
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    ::execvp(program.c_str(), argv.data());
-    _exit(127);
+    execOrExit(program, args);
   }
   int status = 0;
   while (::waitpid(pid, &status, 0) < 0)

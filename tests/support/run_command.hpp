@@ -12,6 +12,10 @@ struct CommandResult {
   std::string err;
 };
 
+// In a forked child: replaces the process with `program args...` (searched in PATH when it has
+// no slash); exits with 127 when that fails. Never returns.
+[[noreturn]] void execOrExit(const std::string& program, const std::vector<std::string>& args);
+
 // Runs `program args...` without a shell; stdout and stderr are captured separately.
 CommandResult runCommand(const std::string& program, const std::vector<std::string>& args);
 // Shorthand for the apparatus binary this suite was built with.

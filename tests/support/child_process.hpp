@@ -1,6 +1,6 @@
-// Tools for the fault-injection tests: the real CLI in a child process with a fault applied
-// (another user, a file-size limit, extra environment), started in the background or run to
-// the end, and a small tmpfs mount that fills up like a real disk.
+// Tools for tests that run the real CLI with a fault applied: the CLI in a child process
+// (as another user, with a file-size limit, with extra environment), started in the background
+// or run to the end, and a small tmpfs mount that fills up like a real disk.
 #pragma once
 
 #include "support/run_command.hpp"
@@ -56,13 +56,7 @@ class Child {
       }
       if (options.uid >= 0 && (::setgid(gid_t(options.uid)) != 0 || ::setuid(uid_t(options.uid)) != 0))
         _exit(125);
-      std::vector<char*> argv;
-      std::string program = APPARATUS_BINARY;
-      argv.push_back(program.data());
-      for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-      argv.push_back(nullptr);
-      ::execv(program.c_str(), argv.data());
-      _exit(127);
+      test::execOrExit(APPARATUS_BINARY, args);
     }
   }
   ~Child() {
