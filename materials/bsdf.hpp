@@ -67,6 +67,22 @@ class Bsdf {
       offset += n;
     }
   }
+  // evalWithPdf and, when `layers` is not empty, evalLayerSets at the same pair.
+  virtual Rgb evalWithPdfAndLayers(const Vec3& wo, const Vec3& wi, double& pdfOut,
+                                   std::span<const int> setSizes, std::span<Rgb> layers) const {
+    Rgb f = evalWithPdf(wo, wi, pdfOut);
+    if (!layers.empty()) evalLayerSets(wo, wi, setSizes, layers);
+    return f;
+  }
+  // sample and, when `layers` is not empty and a direction was drawn, evalLayerSets at the
+  // sampled pair (layers are left untouched when there is no sample).
+  virtual std::optional<BsdfSample> sampleWithLayers(const Vec3& wo, double u1, double u2,
+                                                     double uLobe, std::span<const int> setSizes,
+                                                     std::span<Rgb> layers) const {
+    auto s = sample(wo, u1, u2, uLobe);
+    if (s && !layers.empty()) evalLayerSets(wo, s->wi, setSizes, layers);
+    return s;
+  }
 };
 
 }  // namespace apparatus::materials

@@ -64,7 +64,17 @@ void HazeEdit::evalLayerSet(int set, const Vec3& wo, const Vec3& wi, std::span<R
     for (Rgb& o : out) o = {};
     return;
   }
-  const Parts p = parts(*g);
+  partsInto(parts(*g), out);
+}
+
+void HazeEdit::layerSetsWith(const WardGeometry& g, std::span<const int> setSizes,
+                             std::span<Rgb> out) const {
+  APPARATUS_CHECK_EQ(setSizes.size(), std::size_t(1));
+  APPARATUS_CHECK_EQ(out.size(), std::size_t(m_hasDiffuse ? 3 : 2));
+  partsInto(parts(g), out);
+}
+
+void HazeEdit::partsInto(const Parts& p, std::span<Rgb> out) const {
   out[0] = p.fresnel * p.central;
   out[1] = p.fresnel * (m_gain * p.halo);
   if (m_hasDiffuse) out[2] = m_params.diffuse * core::kInvPi;

@@ -48,6 +48,9 @@ class HazeEdit final : public WardMixtureBsdf<HazeEdit> {
   };
   Parts parts(const WardGeometry& g) const;
   Rgb evalWith(const WardGeometry& g) const;
+  void layerSetsWith(const WardGeometry& g, std::span<const int> setSizes,
+                     std::span<Rgb> out) const;
+  void partsInto(const Parts& p, std::span<Rgb> out) const;
 
   HazyGlossParams m_params;
   HaloDecomposition m_halo;

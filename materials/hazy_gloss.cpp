@@ -107,20 +107,15 @@ void HazyGloss::evalLayerSet(int set, const Vec3& wo, const Vec3& wi, std::span<
   layerSetFrom(set, *g, fresnel(g->cosThetaD), narrow, wide, out);
 }
 
-void HazyGloss::evalLayerSets(const Vec3& wo, const Vec3& wi, std::span<const int> setSizes,
+void HazyGloss::layerSetsWith(const WardGeometry& g, std::span<const int> setSizes,
                               std::span<Rgb> out) const {
-  auto g = wardGeometry(wo, wi, m_params.variant);
-  if (!g) {
-    for (Rgb& o : out) o = {};
-    return;
-  }
-  const Rgb fr = fresnel(g->cosThetaD);
-  const double narrow = wardIsotropicValue(*g, m_params.kN, m_params.alphaN);
-  const double wide = wardIsotropicValue(*g, m_params.kW, m_params.alphaW);
+  const Rgb fr = fresnel(g.cosThetaD);
+  const double narrow = wardIsotropicValue(g, m_params.kN, m_params.alphaN);
+  const double wide = wardIsotropicValue(g, m_params.kW, m_params.alphaW);
   std::size_t offset = 0;
   for (std::size_t set = 0; set < setSizes.size(); ++set) {
     auto n = std::size_t(setSizes[set]);
-    layerSetFrom(int(set), *g, fr, narrow, wide, out.subspan(offset, n));
+    layerSetFrom(int(set), g, fr, narrow, wide, out.subspan(offset, n));
     offset += n;
   }
 }

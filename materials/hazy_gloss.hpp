@@ -54,8 +54,6 @@ class HazyGloss final : public WardMixtureBsdf<HazyGloss> {
 
   std::vector<std::vector<std::string>> layerSets() const override;
   void evalLayerSet(int set, const Vec3& wo, const Vec3& wi, std::span<Rgb> out) const override;
-  void evalLayerSets(const Vec3& wo, const Vec3& wi, std::span<const int> setSizes,
-                     std::span<Rgb> out) const override;
 
   const HazyGlossParams& params() const { return m_params; }
   const HaloDecomposition& decomposition() const { return m_halo; }
@@ -66,6 +64,8 @@ class HazyGloss final : public WardMixtureBsdf<HazyGloss> {
   friend class WardMixtureBsdf<HazyGloss>;
   Rgb fresnel(double cosThetaD) const;
   Rgb evalWith(const WardGeometry& g) const;
+  void layerSetsWith(const WardGeometry& g, std::span<const int> setSizes,
+                     std::span<Rgb> out) const;
   // Layer set `set` from the shared parts (fr: Fresnel, narrow and wide: the two lobes).
   void layerSetFrom(int set, const WardGeometry& g, const Rgb& fr, double narrow, double wide,
                     std::span<Rgb> out) const;

@@ -1,7 +1,9 @@
 // The Bsdf plumbing shared by models whose value is a function of the Ward geometry of
 // (wo, wi) and which are sampled by a WardMixtureSampler (hazy gloss, the haze edit): eval, pdf,
-// evalWithPdf and sample, computing the geometry once per call. The model (Derived) provides
-// `Rgb evalWith(const WardGeometry&) const` and fills `m_sampler` in its constructor.
+// evalWithPdf, sample, the layer parts and their combinations, computing the geometry once per
+// call. The model (Derived) provides `Rgb evalWith(const WardGeometry&) const` and
+// `void layerSetsWith(const WardGeometry&, std::span<const int> setSizes, std::span<Rgb>) const`
+// (every layer set's parts, as Bsdf::evalLayerSets), and fills `m_sampler` in its constructor.
 #pragma once
 
 #include "materials/bsdf.hpp"
@@ -39,6 +41,37 @@ class WardMixtureBsdf : public Bsdf {
 
   std::optional<BsdfSample> sample(const Vec3& wo, double u1, double u2,
                                    double uLobe) const override {
+    return sampleWithLayers(wo, u1, u2, uLobe, {}, {});
+  }
+
+  void evalLayerSets(const Vec3& wo, const Vec3& wi, std::span<const int> setSizes,
+                     std::span<Rgb> out) const override {
+    auto g = wardGeometry(wo, wi, m_variant);
+    if (!g) {
+      for (Rgb& o : out) o = {};
+      return;
+    }
+    self().layerSetsWith(*g, setSizes, out);
+  }
+
+  // One geometry for the value, the pdf and the layer parts (their lobes share exponentials).
+  Rgb evalWithPdfAndLayers(const Vec3& wo, const Vec3& wi, double& pdfOut,
+                           std::span<const int> setSizes, std::span<Rgb> layers) const override {
+    auto g = wardGeometry(wo, wi, m_variant);
+    if (!g) {
+      pdfOut = 0;
+      for (Rgb& o : layers) o = {};
+      return {};
+    }
+    pdfOut = m_sampler.pdf(*g, wi);
+    Rgb f = self().evalWith(*g);
+    if (!layers.empty()) self().layerSetsWith(*g, setSizes, layers);
+    return f;
+  }
+
+  std::optional<BsdfSample> sampleWithLayers(const Vec3& wo, double u1, double u2, double uLobe,
+                                             std::span<const int> setSizes,
+                                             std::span<Rgb> layers) const override {
     if (wo.z <= 0) return std::nullopt;
     auto wi = m_sampler.sampleDirection(wo, u1, u2, uLobe);
     if (!wi) return std::nullopt;
@@ -46,7 +79,9 @@ class WardMixtureBsdf : public Bsdf {
     if (!g) return std::nullopt;
     const double p = m_sampler.pdf(*g, *wi);
     if (!(p > 0)) return std::nullopt;
-    return BsdfSample{*wi, self().evalWith(*g), p};
+    BsdfSample s{*wi, self().evalWith(*g), p};
+    if (!layers.empty()) self().layerSetsWith(*g, setSizes, layers);
+    return s;
   }
 
  protected:

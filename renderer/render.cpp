@@ -44,6 +44,8 @@ struct Frame {
   Vec3 toWorld(const Vec3& v) const { return s * v.x + t * v.y + n * v.z; }
 };
 
+constexpr int kMaxLayers = 8;
+
 // Everything fixed for one frame, shared (read-only) by all tiles.
 struct FrameContext {
   const Geometry* geometry;
@@ -59,6 +61,8 @@ struct FrameContext {
   // Set when the material varies over the surface (renderer/spatial_shading.hpp).
   const materials::SpatialBsdf* spatial = nullptr;
   const SurfaceParametrization* surface = nullptr;
+  int layerSetSizes[kMaxLayers] = {};  // the size of every layer set
+  int layerSetCount = 0;
 };
 
 // The result of one camera sample.
@@ -68,24 +72,16 @@ struct PathSample {
   bool hit = false;
   Vec3 normal;  // camera space
   double depth = 0;
-  std::array<Rgb, 8> layers{};
+  std::array<Rgb, kMaxLayers> layers{};
   std::uint32_t rays = 0;
 };
 
-constexpr int kMaxLayers = 8;
-
-// Splits f(wo, wi) into the parts of every layer set; out[k] = part_k / sum of its set.
-void layerRatios(const FrameContext& ctx, const Bsdf& bsdf, const Vec3& wo, const Vec3& wi,
-                 Rgb* out) {
-  Rgb parts[kMaxLayers];
-  int sizes[kMaxLayers];
-  const auto sets = ctx.layerSets.size();
-  for (std::size_t set = 0; set < sets; ++set) sizes[set] = int(ctx.layerSets[set].size());
-  bsdf.evalLayerSets(wo, wi, std::span<const int>(sizes, sets),
-                     std::span<Rgb>(parts, std::size_t(ctx.layerCount)));
+// Turns the parts of every layer set at one pair (Bsdf::evalLayerSets) into ratios:
+// out[k] = part_k / sum of its set, per channel.
+void layerRatios(const FrameContext& ctx, const Rgb* parts, Rgb* out) {
   int offset = 0;
-  for (std::size_t set = 0; set < sets; ++set) {
-    int n = sizes[set];
+  for (int set = 0; set < ctx.layerSetCount; ++set) {
+    int n = ctx.layerSetSizes[set];
     Rgb sum;
     for (int k = 0; k < n; ++k) sum += parts[offset + k];
     for (int k = 0; k < n; ++k)
@@ -114,6 +110,9 @@ void tracePath(const FrameContext& ctx, PixelSampler& sampler, double rasterX, d
   Rgb continuationRatio[kMaxLayers];
   double previousPdf = 0;
   Rgb lightRatio[kMaxLayers];
+  // The layer parts are asked for together with the BSDF's value at the first vertex.
+  Rgb parts[kMaxLayers];
+  const std::span<const int> setSizes(ctx.layerSetSizes, std::size_t(ctx.layerSetCount));
 
   auto addLight = [&](const Rgb& c, int vertex, const Rgb* ratioAtFirstVertex) {
     out.radiance += c;
@@ -178,6 +177,9 @@ void tracePath(const FrameContext& ctx, PixelSampler& sampler, double rasterX, d
     const Bsdf& bsdf = *shading;
     Vec3 woLocal = frame.toLocal(wo);
     Vec3 origin = hit.position + ng * eps;
+    const std::span<Rgb> layerParts =
+        wantLayers && vertex == 0 ? std::span<Rgb>(parts, std::size_t(ctx.layerCount))
+                                  : std::span<Rgb>();
 
     // Light sampling.
     double lu1, lu2;
@@ -189,14 +191,14 @@ void tracePath(const FrameContext& ctx, PixelSampler& sampler, double rasterX, d
         Vec3 wiLocal = frame.toLocal(wi);
         if (dot(wi, ng) > 0 && wiLocal.z > 0) {
           double bsdfPdf = 0;
-          Rgb f = bsdf.evalWithPdf(woLocal, wiLocal, bsdfPdf);
+          Rgb f = bsdf.evalWithPdfAndLayers(woLocal, wiLocal, bsdfPdf, setSizes, layerParts);
           if (!isBlack(f)) {
             double w = powerHeuristic(ls->pdf, bsdfPdf);
             Rgb c = beta * f * env.radiance(*ls) * (wiLocal.z * w / ls->pdf);
             if (!isBlack(c) && isFinite(c)) {
               ++out.rays;
               if (!geometry.occluded({origin, wi})) {
-                if (wantLayers && vertex == 0) layerRatios(ctx, bsdf, woLocal, wiLocal, lightRatio);
+                if (!layerParts.empty()) layerRatios(ctx, parts, lightRatio);
                 addLight(c, vertex, lightRatio);
               }
             }
@@ -209,13 +211,13 @@ void tracePath(const FrameContext& ctx, PixelSampler& sampler, double rasterX, d
     double bu1, bu2, lobeU;
     sampler.next3D(bu1, bu2, lobeU);
     double rouletteU = sampler.next1D();
-    auto bs = bsdf.sample(woLocal, bu1, bu2, lobeU);
+    auto bs = bsdf.sampleWithLayers(woLocal, bu1, bu2, lobeU, setSizes, layerParts);
     if (!bs || !(bs->pdf > 0) || bs->wi.z <= 0) return;
     Vec3 wi = frame.toWorld(bs->wi);
     if (dot(wi, ng) <= 0) return;  // would leave through the geometric surface
     Rgb weight = bs->value * (bs->wi.z / bs->pdf);
     if (!isFinite(weight) || isBlack(weight)) return;
-    if (wantLayers && vertex == 0) layerRatios(ctx, bsdf, woLocal, bs->wi, continuationRatio);
+    if (!layerParts.empty()) layerRatios(ctx, parts, continuationRatio);
     beta *= weight;
     previousPdf = bs->pdf;
     if (vertex + 1 >= settings.rouletteDepth) {
@@ -557,6 +559,7 @@ Film Renderer::renderFrame(int frameIndex, const RenderSettings& settings) const
     for (const auto& set : ctx.layerSets)
       for (const auto& name : set) film.layers.push_back({name, std::vector<float>(3 * pixels)});
     ctx.layerCount = int(film.layers.size());
+    for (const auto& set : ctx.layerSets) ctx.layerSetSizes[ctx.layerSetCount++] = int(set.size());
     film.layerSets = ctx.layerSets;
     if (ctx.layerCount > 0 && settings.background == Background::Environment) {
       ctx.backgroundLayer = true;

@@ -30,34 +30,54 @@ std::uint32_t owenScramble(std::uint32_t x, std::uint32_t seed) {
   return reverseBits(laineKarras(reverseBits(x), seed));
 }
 
-std::uint32_t sobolSecond(std::uint32_t index) {
-  std::uint32_t v = 1u << 31, r = 0;
-  for (; index; index >>= 1, v ^= v >> 1)
-    if (index & 1) r ^= v;
-  return r;
-}
-
 namespace {
 
-// Direction numbers of the third Sobol dimension: m_1 = 1, m_2 = 3 and
+// Direction numbers of the second Sobol dimension: v_1 = 2^31, v_{i+1} = v_i ^ (v_i >> 1).
+// Of the third (primitive polynomial x^2 + x + 1): m_1 = 1, m_2 = 3 and
 // m_i = 2 m_{i-1} ^ 4 m_{i-2} ^ m_{i-2}, v_i = m_i << (32 - i).
-struct ThirdDimension {
-  std::uint32_t v[32];
-  ThirdDimension() {
+struct DirectionNumbers {
+  std::uint32_t second[32], third[32];
+  DirectionNumbers() {
+    std::uint32_t v = 1u << 31;
+    for (int i = 0; i < 32; ++i, v ^= v >> 1) second[i] = v;
     std::uint64_t m[33] = {0, 1, 3};
     for (int i = 3; i <= 32; ++i) m[i] = (2 * m[i - 1]) ^ (4 * m[i - 2]) ^ m[i - 2];
-    for (int i = 1; i <= 32; ++i) v[i - 1] = std::uint32_t(m[i] << (32 - i));
+    for (int i = 1; i <= 32; ++i) third[i - 1] = std::uint32_t(m[i] << (32 - i));
   }
 };
-const ThirdDimension kThird;
+
+// A Sobol dimension is linear over GF(2) in the bits of the index: the XOR of the direction
+// numbers of its set bits. The tables hold that XOR for every value of each index byte, so a
+// point costs four lookups instead of a loop over the bits.
+struct ByteTables {
+  std::uint32_t t[4][256];
+  explicit ByteTables(const std::uint32_t (&v)[32]) {
+    for (int b = 0; b < 4; ++b)
+      for (int x = 0; x < 256; ++x) {
+        std::uint32_t r = 0;
+        for (int bit = 0; bit < 8; ++bit)
+          if (x & (1 << bit)) r ^= v[8 * b + bit];
+        t[b][x] = r;
+      }
+  }
+  std::uint32_t operator()(std::uint32_t index) const {
+    return t[0][index & 0xff] ^ t[1][(index >> 8) & 0xff] ^ t[2][(index >> 16) & 0xff] ^
+           t[3][index >> 24];
+  }
+};
+
+const DirectionNumbers kDirections;
+const ByteTables kSecond(kDirections.second);
+const ByteTables kThird(kDirections.third);
 
 }  // namespace
 
+std::uint32_t sobolSecond(std::uint32_t index) {
+  return kSecond(index);
+}
+
 std::uint32_t sobolThird(std::uint32_t index) {
-  std::uint32_t r = 0;
-  for (int i = 0; index; index >>= 1, ++i)
-    if (index & 1) r ^= kThird.v[i];
-  return r;
+  return kThird(index);
 }
 
 const PixelSampler::SlotSeeds& PixelSampler::slotSeeds(std::uint32_t d) {
@@ -79,9 +99,10 @@ std::uint32_t scrambleReversed(std::uint32_t i, std::uint32_t seed) {
 void PixelSampler::next3D(double& u1, double& u2, double& u3) {
   std::uint32_t d = m_dimension++;
   if (m_kind == SamplerKind::Independent || d >= kMaxSobolPairs) {
-    u1 = m_rng.nextDouble();
-    u2 = m_rng.nextDouble();
-    u3 = m_rng.nextDouble();
+    core::Pcg32& rng = this->rng();
+    u1 = rng.nextDouble();
+    u2 = rng.nextDouble();
+    u3 = rng.nextDouble();
     return;
   }
   const SlotSeeds& seeds = slotSeeds(d);
@@ -92,11 +113,26 @@ void PixelSampler::next3D(double& u1, double& u2, double& u3) {
   u3 = double(owenScramble(sobolThird(index), std::uint32_t(h2 >> 32))) * kToUnit;
 }
 
+double PixelSampler::next1D() {
+  std::uint32_t d = m_dimension++;
+  if (m_kind == SamplerKind::Independent || d >= kMaxSobolPairs) {
+    core::Pcg32& rng = this->rng();
+    double u1 = rng.nextDouble();
+    rng.nextDouble();  // the second number of the pair, as next2D draws it
+    return u1;
+  }
+  const SlotSeeds& seeds = slotSeeds(d);
+  std::uint64_t h = seeds.h;
+  std::uint32_t index = owenScramble(m_index, std::uint32_t(h));
+  return double(scrambleReversed(index, std::uint32_t(h >> 32))) * kToUnit;
+}
+
 void PixelSampler::next2D(double& u1, double& u2) {
   std::uint32_t d = m_dimension++;
   if (m_kind == SamplerKind::Independent || d >= kMaxSobolPairs) {
-    u1 = m_rng.nextDouble();
-    u2 = m_rng.nextDouble();
+    core::Pcg32& rng = this->rng();
+    u1 = rng.nextDouble();
+    u2 = rng.nextDouble();
     return;
   }
   const SlotSeeds& seeds = slotSeeds(d);

@@ -27,7 +27,7 @@ class PixelSampler {
   void startSample(std::uint32_t index) {
     m_index = index;
     m_dimension = 0;
-    m_rng.seedWith(m_seed, index);
+    m_rngSeeded = false;
   }
   // Next pair of the current sample, both in [0, 1).
   void next2D(double& u1, double& u2);
@@ -35,11 +35,8 @@ class PixelSampler {
   // index, each Owen-scrambled. A BSDF that picks a lobe with u3 then still gets a well
   // stratified subset of (u1, u2) for each lobe, which padded pairs would not give it.
   void next3D(double& u1, double& u2, double& u3);
-  double next1D() {
-    double u1, u2;
-    next2D(u1, u2);
-    return u1;
-  }
+  // The first number of what next2D would return (the slot is used up the same way).
+  double next1D();
 
  private:
   // The scrambling seeds of slot d depend only on the pixel's seed and d, not on the sample:
@@ -48,12 +45,22 @@ class PixelSampler {
     std::uint64_t h, h2;  // filled before first use
   };
   const SlotSeeds& slotSeeds(std::uint32_t d);
+  // The PCG32 stream of the current sample, for the independent sampler and for slots beyond
+  // kMaxSobolPairs; seeded on first use, since most samples never need it.
+  core::Pcg32& rng() {
+    if (!m_rngSeeded) {
+      m_rng.seedWith(m_seed, m_index);
+      m_rngSeeded = true;
+    }
+    return m_rng;
+  }
 
   std::uint64_t m_seed;
   SamplerKind m_kind;
   std::uint32_t m_index = 0;
   std::uint32_t m_dimension = 0;
   core::Pcg32 m_rng;
+  bool m_rngSeeded = false;
   std::uint32_t m_slotsHashed = 0;
   SlotSeeds m_slots[kMaxSobolPairs];
 };

@@ -120,3 +120,55 @@ TEST_CASE("sample streams are reproducible and differ between pixels", "[rendere
   }
   CHECK(equal < 2);
 }
+
+TEST_CASE("next1D is the first number of the pair next2D would give", "[renderer][sampler]") {
+  // The sampler computes only what a one-number slot needs; the stream must not change.
+  for (auto kind : {SamplerKind::Sobol, SamplerKind::Independent}) {
+    PixelSampler pairs(5, kind), singles(5, kind);
+    for (std::uint32_t i = 0; i < 300; ++i) {
+      pairs.startSample(i);
+      singles.startSample(i);
+      // Past kMaxSobolPairs slots both kinds draw from PCG32: cover those slots too.
+      for (std::uint32_t d = 0; d < PixelSampler::kMaxSobolPairs + 4; ++d) {
+        double u1, u2;
+        pairs.next2D(u1, u2);
+        CHECK(singles.next1D() == u1);
+      }
+      double a1, a2, b1, b2;
+      pairs.next2D(a1, a2);
+      singles.next2D(b1, b2);
+      CHECK(a1 == b1);
+      CHECK(a2 == b2);
+    }
+  }
+}
+
+TEST_CASE("Sobol dimensions 2 and 3 match their direction-number definitions",
+          "[renderer][sampler]") {
+  // The bit-by-bit definitions: the XOR of the direction numbers of the index's set bits.
+  std::uint32_t second[32], third[32];
+  std::uint32_t v = 1u << 31;
+  for (int i = 0; i < 32; ++i, v ^= v >> 1) second[i] = v;
+  std::uint64_t m[33] = {0, 1, 3};
+  for (int i = 3; i <= 32; ++i) m[i] = (2 * m[i - 1]) ^ (4 * m[i - 2]) ^ m[i - 2];
+  for (int i = 1; i <= 32; ++i) third[i - 1] = std::uint32_t(m[i] << (32 - i));
+  auto bitwise = [](const std::uint32_t(&dirs)[32], std::uint32_t index) {
+    std::uint32_t r = 0;
+    for (int i = 0; index; index >>= 1, ++i)
+      if (index & 1) r ^= dirs[i];
+    return r;
+  };
+  std::vector<std::uint32_t> indices;
+  for (std::uint32_t i = 0; i < 4096; ++i) indices.push_back(i);
+  for (std::uint32_t k = 0, i = 1; k < 20; ++k, i *= 3) indices.push_back(i);
+  indices.push_back(0xffffffffu);
+  for (std::uint32_t i : indices) {
+    CHECK(sobolSecond(i) == bitwise(second, i));
+    CHECK(sobolThird(i) == bitwise(third, i));
+  }
+  // Points 1 to 4 of dimension 2 are the textbook ones: 1/2, 3/4, 1/4, 5/8.
+  CHECK(sobolSecond(1) == 0x80000000u);
+  CHECK(sobolSecond(2) == 0xc0000000u);
+  CHECK(sobolSecond(3) == 0x40000000u);
+  CHECK(sobolSecond(4) == 0xa0000000u);
+}
