@@ -26,6 +26,10 @@ function(apparatus_module name)
   endforeach()
   target_link_libraries(${target} PUBLIC ${ARG_LIBS} PRIVATE ${ARG_PRIVATE_LIBS})
   apparatus_warnings(${target})
+  # No code of ours reads errno after a math function; without this, every std::sqrt keeps a
+  # branch and a library call for negative arguments, in the renderer's innermost loops. The
+  # results are the same (sqrt is exact either way; other functions are still called).
+  target_compile_options(${target} PRIVATE -fno-math-errno)
 endfunction()
 
 # Warnings we want on our own code only (third-party headers are SYSTEM includes).
