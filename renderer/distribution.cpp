@@ -19,18 +19,14 @@ Distribution1D::Distribution1D(std::span<const double> values) {
     cdf[i + 1] = cdf[i] + values[i] / double(n);
   }
   m_integral = cdf[n];
-  m_cells.resize(n + 1);
-  for (std::size_t i = 0; i < n; ++i)
-    m_cells[i].cdf = m_integral > 0 ? float(cdf[i] / m_integral) : 0.0f;
-  m_cells[n].cdf = 1.0f;
-  if (m_integral > 0)
-    for (std::size_t i = 0; i < n; ++i)
-      m_cells[i].pdf = float((double(m_cells[i + 1].cdf) - double(m_cells[i].cdf)) * double(n));
+  m_cdf.resize(n + 1);
+  for (std::size_t i = 0; i < n; ++i) m_cdf[i] = m_integral > 0 ? float(cdf[i] / m_integral) : 0.0f;
+  m_cdf[n] = 1.0f;
   m_guide.resize(n);
   std::size_t i = 0;
   for (std::size_t j = 0; j < n; ++j) {
     double u = double(j) / double(n);
-    while (i + 1 < n && m_cells[i + 1].cdf <= u) ++i;
+    while (i + 1 < n && m_cdf[i + 1] <= u) ++i;
     m_guide[j] = std::uint32_t(i);
   }
 }
@@ -41,14 +37,15 @@ Distribution1D::Sample Distribution1D::sample(double u) const {
   std::size_t n = m_guide.size();
   auto j = std::size_t(std::clamp(u * double(n), 0.0, double(n - 1)));
   std::size_t i = m_guide[j];
-  while (i + 1 < n && m_cells[i + 1].cdf <= u) ++i;
-  double lower = m_cells[i].cdf, width = double(m_cells[i + 1].cdf) - lower;
+  while (i + 1 < n && m_cdf[i + 1] <= u) ++i;
+  const float lowerF = m_cdf[i], upperF = m_cdf[i + 1];
+  double lower = lowerF, width = double(upperF) - lower;
   double du = width > 0 ? (u - lower) / width : 0.5;
   du = std::clamp(du, 0.0, kOneMinusEpsilon);
   Sample s;
   s.index = i;
   s.x = std::min((double(i) + du) / double(n), kOneMinusEpsilon);
-  s.pdf = m_cells[i].pdf;
+  s.pdf = densityBetween(lowerF, upperF);
   return s;
 }
 
@@ -56,7 +53,7 @@ double Distribution1D::pdf(double x) const {
   if (m_integral <= 0) return 0;
   std::size_t n = m_guide.size();
   auto i = std::size_t(std::clamp(x * double(n), 0.0, double(n - 1)));
-  return m_cells[i].pdf;
+  return cellPdf(i);
 }
 
 Distribution2D::Distribution2D(std::span<const double> values, std::size_t width,

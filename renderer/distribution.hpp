@@ -7,12 +7,12 @@
 // on [0,1)^2 is f(u, v) / integral. A distribution whose values are all zero cannot be sampled
 // (integral() == 0); callers check.
 //
-// Storage is single precision and compact (a cell's CDF entry and density side by side), since a
-// light probe's tables are sampled at random and cache misses dominate the cost. The density a
-// cell reports is derived from the stored CDF, (cdf[i+1] - cdf[i]) n, so sample() and pdf()
-// describe exactly the distribution that is sampled; a cell whose mass is below the CDF's float
-// resolution has density 0 and is never drawn (with multiple importance sampling the other
-// strategy then covers it with weight 1).
+// Storage is single precision and compact (the CDF alone, 4 bytes a cell), since a light
+// probe's tables are sampled at random and cache misses dominate the cost. The density a cell
+// reports is derived from the stored CDF, float((cdf[i+1] - cdf[i]) n), from the two entries the
+// search reads anyway, so sample() and pdf() describe exactly the distribution that is sampled;
+// a cell whose mass is below the CDF's float resolution has density 0 and is never drawn (with
+// multiple importance sampling the other strategy then covers it with weight 1).
 #pragma once
 
 #include <cstddef>
@@ -37,14 +37,16 @@ class Distribution1D {
   double integral() const { return m_integral; }
   std::size_t size() const { return m_guide.size(); }
   // Density of cell i on [0, 1) (the value sample() reports for it).
-  double cellPdf(std::size_t i) const { return m_cells[i].pdf; }
+  double cellPdf(std::size_t i) const {
+    return m_integral > 0 ? densityBetween(m_cdf[i], m_cdf[i + 1]) : 0.0;
+  }
 
  private:
-  struct Cell {
-    float cdf = 0;  // CDF at the cell's lower edge; cell n holds 1
-    float pdf = 0;  // (cdf[i+1] - cdf[i]) n
-  };
-  std::vector<Cell> m_cells;           // size n + 1
+  double densityBetween(float lower, float upper) const {
+    return float((double(upper) - double(lower)) * double(m_guide.size()));
+  }
+
+  std::vector<float> m_cdf;            // size n + 1: the CDF at each cell's lower edge, then 1
   std::vector<std::uint32_t> m_guide;  // m_guide[j]: the cell holding u = j / n
   double m_integral = 0;
 };

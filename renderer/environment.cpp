@@ -134,10 +134,12 @@ std::optional<EnvironmentLight::DirectionSample> EnvironmentLight::sampleDirecti
     double u1, double u2) const {
   if (!canSample()) return std::nullopt;
   Distribution2D::Sample s = m_distribution.sample(u1, u2);
-  double sinTheta = std::sin(core::kPi * s.v);
+  // uvToDirection, with sin θ kept for the pdf (the same expressions, so the same bits).
+  const double phi = 2 * core::kPi * (s.u - 0.5), theta = core::kPi * s.v;
+  const double sinTheta = std::sin(theta);
   if (s.pdf <= 0 || sinTheta <= 0) return std::nullopt;
   DirectionSample out;
-  out.dir = uvToDirection(s.u, s.v);
+  out.dir = {sinTheta * std::sin(phi), std::cos(theta), -sinTheta * std::cos(phi)};
   out.pdf = s.pdf / (2 * core::kPi * core::kPi * sinTheta);
   out.u = s.u;
   out.v = s.v;

@@ -79,6 +79,18 @@ Geometry::Geometry(const Shape& shape, const ObjectPose& pose)
   }
   m_scene->commit();
   m_epsilon = 2e-5 * extent;
+  // The margin is far above the float rounding of vertices and rays that Embree works with.
+  const double bound = (m_mesh ? boundingRadius(*m_mesh) : 1.0) * (1 + 1e-3) + 10 * m_epsilon;
+  m_boundRadius2 = bound * bound;
+}
+
+bool Geometry::cannotHit(const Ray& ray) const {
+  // |o + t d|^2 = R^2: the ray starts outside (c > 0) and either points away from the centre
+  // (b >= 0, so the distance only grows) or passes it at more than R (negative discriminant).
+  const double c = dot(ray.origin, ray.origin) - m_boundRadius2;
+  if (c <= 0) return false;
+  const double b = dot(ray.origin, ray.dir);
+  return b >= 0 || b * b < dot(ray.dir, ray.dir) * c;
 }
 
 bool Geometry::intersectRaw(const Ray& ray, float& t) const {

@@ -28,6 +28,10 @@ class Geometry {
   // Closest-hit query only (no surface reconstruction): what raw ray benchmarks time.
   bool intersectRaw(const Ray& ray, float& t) const;
   bool occluded(const Ray& ray) const;
+  // True when the ray certainly hits nothing: it starts outside a sphere about the origin that
+  // holds the whole object (a little enlarged) and does not enter it. Costs a few
+  // multiplications; most camera rays of a stimulus frame pass beside the object.
+  bool cannotHit(const Ray& ray) const;
 
   // The triangle mesh, or nullptr for the exact sphere.
   const TriangleMesh* mesh() const { return m_mesh ? &*m_mesh : nullptr; }
@@ -40,6 +44,7 @@ class Geometry {
   std::optional<TriangleMesh> m_mesh;
   bool m_sphere = false;
   double m_epsilon = 1e-4;
+  double m_boundRadius2 = 0;  // squared radius of the sphere cannotHit tests against
 };
 
 // Builds the triangle mesh a shape describes (pose applied); the exact sphere gives a level-6

@@ -123,8 +123,10 @@ void tracePath(const FrameContext& ctx, PixelSampler& sampler, double rasterX, d
 
   for (int vertex = 0;; ++vertex) {
     SurfaceHit hit;
-    ++out.rays;
-    if (!geometry.intersect(ray, hit)) {
+    // A camera ray that passes beside the object's bounding sphere is not traced (nor counted).
+    const bool traced = vertex > 0 || !geometry.cannotHit(ray);
+    out.rays += traced;
+    if (!traced || !geometry.intersect(ray, hit)) {
       Vec3 m = ctx.toMap * ray.dir;
       if (vertex == 0) {
         if (settings.background == Background::Environment) {

@@ -170,3 +170,41 @@ TEST_CASE("blob is reproducible from its seed and rejects parameters out of rang
     CHECK(e.code() == "shape.bad-parameter");
   }
 }
+
+TEST_CASE("rays that Geometry::cannotHit rules out never hit", "[renderer][blob]") {
+  // The integrator skips Embree for camera rays cannotHit rules out, so the test must be
+  // conservative: whatever Embree hits, cannotHit lets through. Rays start 1.02 to 12 times
+  // the object's radius from the origin and aim at points near its surface, many of them
+  // grazing its silhouette.
+  std::vector<Shape> shapes = {BlobShape{7, kMaxBumpiness, 6, 5}, SphereShape{},
+                               PlateShape{0.5, 2.0, 16}};
+  for (const Shape& shape : shapes) {
+    Geometry geometry(shape, ObjectPose{10, 20, 30});
+    const double radius = geometry.mesh() ? boundingRadius(*geometry.mesh()) : 1.0;
+    core::Pcg32 rng(5);
+    int ruledOut = 0, hits = 0;
+    for (int i = 0; i < 20000; ++i) {
+      auto randomUnit = [&] {
+        for (;;) {
+          Vec3 v{2 * rng.nextDouble() - 1, 2 * rng.nextDouble() - 1, 2 * rng.nextDouble() - 1};
+          double l = length(v);
+          if (l > 0.1 && l <= 1) return v / l;
+        }
+      };
+      double distance = radius * (1.02 + 11 * rng.nextDouble());
+      Vec3 origin = randomUnit() * distance;
+      Vec3 target = randomUnit() * (radius * (0.6 + 0.5 * rng.nextDouble()));
+      Ray ray{origin, normalize(target - origin)};
+      SurfaceHit hit;
+      bool hitSomething = geometry.intersect(ray, hit);
+      bool cannot = geometry.cannotHit(ray);
+      hits += hitSomething;
+      ruledOut += cannot;
+      if (hitSomething) REQUIRE_FALSE(cannot);
+      // Rays pointing away from the object are always ruled out.
+      CHECK(geometry.cannotHit(Ray{origin, normalize(origin)}));
+    }
+    CHECK(hits > 1000);
+    CHECK(ruledOut > 1000);
+  }
+}
