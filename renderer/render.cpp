@@ -91,8 +91,16 @@ void layerRatios(const FrameContext& ctx, const Rgb* parts, Rgb* out) {
   }
 }
 
+// Per-layer working arrays of tracePath, written before they are read. They live with the
+// caller's pixel loop: zeroing 600 bytes for every path cost more than some of its shading.
+struct PathScratch {
+  Rgb continuationRatio[kMaxLayers];
+  Rgb lightRatio[kMaxLayers];
+  Rgb parts[kMaxLayers];  // the layer parts, asked for with the BSDF's value at the first vertex
+};
+
 void tracePath(const FrameContext& ctx, PixelSampler& sampler, double rasterX, double rasterY,
-               PathSample& out) {
+               PathSample& out, PathScratch& scratch) {
   const RenderSettings& settings = *ctx.settings;
   const Geometry& geometry = *ctx.geometry;
   const EnvironmentLight& env = *ctx.environment;
@@ -107,11 +115,10 @@ void tracePath(const FrameContext& ctx, PixelSampler& sampler, double rasterX, d
     rayDy = ctx.camera.generate(rasterX, rasterY + 1);
   }
   Rgb beta{1, 1, 1};
-  Rgb continuationRatio[kMaxLayers];
   double previousPdf = 0;
-  Rgb lightRatio[kMaxLayers];
-  // The layer parts are asked for together with the BSDF's value at the first vertex.
-  Rgb parts[kMaxLayers];
+  Rgb* continuationRatio = scratch.continuationRatio;
+  Rgb* lightRatio = scratch.lightRatio;
+  Rgb* parts = scratch.parts;
   const std::span<const int> setSizes(ctx.layerSetSizes, std::size_t(ctx.layerSetCount));
 
   auto addLight = [&](const Rgb& c, int vertex, const Rgb* ratioAtFirstVertex) {
@@ -333,6 +340,7 @@ void samplePixel(const FrameContext& ctx, PixelSampler& sampler, int x, int y,
                  PixelAccumulator& acc, std::uint32_t target, std::uint64_t& rays) {
   const RenderSettings& settings = *ctx.settings;
   PathSample s;
+  PathScratch scratch;
   for (; acc.n < target; ++acc.n) {
     sampler.startSample(acc.n);
     double fx, fy;
@@ -349,7 +357,7 @@ void samplePixel(const FrameContext& ctx, PixelSampler& sampler, int x, int y,
     s.hit = false;
     s.rays = 0;
     for (int k = 0; k < ctx.layerCount; ++k) s.layers[k] = Rgb{};
-    tracePath(ctx, sampler, x + 0.5 + dx, y + 0.5 + dy, s);
+    tracePath(ctx, sampler, x + 0.5 + dx, y + 0.5 + dy, s, scratch);
     rays += s.rays;
     auto b = std::min<std::uint32_t>(kBlocks - 1, acc.n / acc.blockSize);
     for (int c = 0; c < 3; ++c) {
