@@ -26,6 +26,7 @@
 // computed once per (wo, wi) and each lobe adds only its exponential.
 #pragma once
 
+#include "core/trig.hpp"
 #include "materials/bsdf.hpp"
 
 #include <cmath>
@@ -115,8 +116,8 @@ inline double wardAnisotropicExponent(const Vec3& h, double alphaU, double alpha
 
 // Draws a half vector from D(h)·cosθh for roughness (α_u, α_v); u1, u2 in [0, 1).
 inline Vec3 sampleWardHalfVector(double u1, double u2, double alphaU, double alphaV) {
-  const double phiAngle = 2 * core::kPi * u2;
-  double cosPhi = std::cos(phiAngle), sinPhi = std::sin(phiAngle);
+  double sinPhi, cosPhi;
+  core::sinCos2Pi(u2, sinPhi, cosPhi);  // φ = 2π u2
   if (alphaU != alphaV) {
     // φh = atan(α_v/α_u · tan 2πu2), in the quadrant of 2πu2.
     double x = alphaU * cosPhi, y = alphaV * sinPhi;

@@ -3,6 +3,7 @@
 #include "core/color.hpp"
 #include "core/error.hpp"
 #include "core/image_io.hpp"
+#include "core/trig.hpp"
 
 #include <cmath>
 
@@ -89,10 +90,23 @@ void EnvironmentLight::directionToUv(const Vec3& d, double& u, double& v) {
   if (u < 0) u += 1;
 }
 
+namespace {
+
+// sin θ with θ = π v, v in [0, 1].
+double sinThetaOf(double v) {
+  double s, c;
+  core::sinCos2Pi(0.5 * v, s, c);
+  return s;
+}
+
+}  // namespace
+
 Vec3 EnvironmentLight::uvToDirection(double u, double v) {
-  double phi = 2 * core::kPi * (u - 0.5), theta = core::kPi * v;
-  double s = std::sin(theta);
-  return {s * std::sin(phi), std::cos(theta), -s * std::cos(phi)};
+  // φ = 2π (u - 1/2), θ = π v.
+  double sinPhi, cosPhi, sinTheta, cosTheta;
+  core::sinCos2Pi(u - 0.5, sinPhi, cosPhi);
+  core::sinCos2Pi(0.5 * v, sinTheta, cosTheta);
+  return {sinTheta * sinPhi, cosTheta, -sinTheta * cosPhi};
 }
 
 Rgb EnvironmentLight::texel(int x, int y) const {
@@ -114,7 +128,7 @@ Rgb EnvironmentLight::eval(const Vec3& dir) const {
 Rgb EnvironmentLight::evalWithPdf(const Vec3& dir, double& pdf) const {
   double u, v;
   directionToUv(dir, u, v);
-  double sinTheta = std::sin(core::kPi * v);
+  double sinTheta = sinThetaOf(v);
   pdf = canSample() && sinTheta > 0
             ? m_distribution.pdf(u, v) / (2 * core::kPi * core::kPi * sinTheta)
             : 0.0;
@@ -134,12 +148,13 @@ std::optional<EnvironmentLight::DirectionSample> EnvironmentLight::sampleDirecti
     double u1, double u2) const {
   if (!canSample()) return std::nullopt;
   Distribution2D::Sample s = m_distribution.sample(u1, u2);
-  // uvToDirection, with sin θ kept for the pdf (the same expressions, so the same bits).
-  const double phi = 2 * core::kPi * (s.u - 0.5), theta = core::kPi * s.v;
-  const double sinTheta = std::sin(theta);
+  // uvToDirection, with sin θ kept for the pdf.
+  double sinPhi, cosPhi, sinTheta, cosTheta;
+  core::sinCos2Pi(s.v * 0.5, sinTheta, cosTheta);
   if (s.pdf <= 0 || sinTheta <= 0) return std::nullopt;
+  core::sinCos2Pi(s.u - 0.5, sinPhi, cosPhi);
   DirectionSample out;
-  out.dir = {sinTheta * std::sin(phi), std::cos(theta), -sinTheta * std::cos(phi)};
+  out.dir = {sinTheta * sinPhi, cosTheta, -sinTheta * cosPhi};
   out.pdf = s.pdf / (2 * core::kPi * core::kPi * sinTheta);
   out.u = s.u;
   out.v = s.v;
@@ -156,7 +171,7 @@ double EnvironmentLight::pdf(const Vec3& dir) const {
   if (!canSample()) return 0;
   double u, v;
   directionToUv(dir, u, v);
-  double sinTheta = std::sin(core::kPi * v);
+  double sinTheta = sinThetaOf(v);
   if (sinTheta <= 0) return 0;
   return m_distribution.pdf(u, v) / (2 * core::kPi * core::kPi * sinTheta);
 }

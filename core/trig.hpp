@@ -1,0 +1,69 @@
+// sin(2πu) and cos(2πu) together, for the renderer's sampling code, where the angle is a
+// fraction of a turn (a uniform number, a map coordinate) and the library's sincos was one of
+// the larger costs per sample.
+//
+// The turn fraction is reduced exactly: r = u - nearest integer lies in [-1/2, 1/2], and
+// 4r = q + f with q an integer quarter turn and |f| <= 1/2 (both steps are exact in binary
+// floating point for |u| < 2^50). sin and cos of a = f·π/2, |a| <= π/4, are Taylor series to the
+// a^15 and a^16 terms, whose first omitted terms are below 5e-17 and 3e-18 there; the quarter
+// turns then swap and negate them exactly. The result is within a few units in the last place
+// of the library's (tested over a million arguments: absolute error below 4e-16).
+#pragma once
+
+#include <cmath>
+
+namespace apparatus::core {
+
+// x rounded to the nearest integer (ties to even), exactly, for |x| < 2^51: adding and removing
+// 1.5·2^52 leaves no fraction bits. (std::nearbyint is a library call without SSE4.1.)
+inline double roundToInteger(double x) {
+  constexpr double kShift = 0x1.8p52;
+  return (x + kShift) - kShift;
+}
+
+// For |u| < 2^50.
+inline void sinCos2Pi(double u, double& sinOut, double& cosOut) {
+  const double r = u - roundToInteger(u);  // [-1/2, 1/2]
+  const double t = 4 * r;                   // [-2, 2] quarter turns
+  const double q = roundToInteger(t);
+  const double a = (t - q) * 1.57079632679489661923;  // |a| <= π/4
+  const double a2 = a * a;
+  // Horner in a²: sin a = a (1 - a²/3! + a⁴/5! - ...), cos a = 1 - a²/2! + a⁴/4! - ...
+  double s = -1.0 / 1307674368000.0;  // -1/15!
+  s = s * a2 + 1.0 / 6227020800.0;    // 1/13!
+  s = s * a2 - 1.0 / 39916800.0;      // -1/11!
+  s = s * a2 + 1.0 / 362880.0;        // 1/9!
+  s = s * a2 - 1.0 / 5040.0;          // -1/7!
+  s = s * a2 + 1.0 / 120.0;           // 1/5!
+  s = s * a2 - 1.0 / 6.0;             // -1/3!
+  s = a + a * a2 * s;
+  double c = 1.0 / 20922789888000.0;  // 1/16!
+  c = c * a2 - 1.0 / 87178291200.0;   // -1/14!
+  c = c * a2 + 1.0 / 479001600.0;     // 1/12!
+  c = c * a2 - 1.0 / 3628800.0;       // -1/10!
+  c = c * a2 + 1.0 / 40320.0;         // 1/8!
+  c = c * a2 - 1.0 / 720.0;           // -1/6!
+  c = c * a2 + 1.0 / 24.0;            // 1/4!
+  c = c * a2 - 0.5;                   // -1/2!
+  c = 1.0 + a2 * c;
+  switch (int(q) & 3) {  // q in [-2, 2]; & 3 maps -1 to 3 and -2 to 2
+    case 0:
+      sinOut = s;
+      cosOut = c;
+      break;
+    case 1:
+      sinOut = c;
+      cosOut = -s;
+      break;
+    case 2:
+      sinOut = -s;
+      cosOut = -c;
+      break;
+    default:
+      sinOut = -c;
+      cosOut = s;
+      break;
+  }
+}
+
+}  // namespace apparatus::core
