@@ -1,4 +1,5 @@
 #include "materials/hazy_gloss.hpp"
+#include "materials/haze_edit.hpp"
 #include "core/error.hpp"
 #include "material_checks.hpp"
 #include "materials/fresnel.hpp"
@@ -227,12 +228,39 @@ void checkFusedCallsEqualSeparate(const Bsdf& bsdf) {
       REQUIRE(fused[k].y == separate[k].y);
       REQUIRE(fused[k].z == separate[k].z);
     }
+    // Value, pdf and layers in one call.
+    std::vector<Rgb> all(total);
+    double pdfAll = -1;
+    const Rgb fAll = bsdf.evalWithPdfAndLayers(wo, wi, pdfAll, sizes, all);
+    REQUIRE(pdfAll == pdf);
+    REQUIRE((fAll.x == f.x && fAll.y == f.y && fAll.z == f.z));
+    for (std::size_t k = 0; k < total; ++k)
+      REQUIRE((all[k].x == separate[k].x && all[k].y == separate[k].y &&
+               all[k].z == separate[k].z));
+    // A sample with its layers: the same direction, value and pdf as sample(), and the layers
+    // of the sampled pair.
+    const double u1 = rng.nextDouble(), u2 = rng.nextDouble(), u3 = rng.nextDouble();
+    const auto plain = bsdf.sample(wo, u1, u2, u3);
+    std::vector<Rgb> sampledLayers(total);
+    const auto withLayers = bsdf.sampleWithLayers(wo, u1, u2, u3, sizes, sampledLayers);
+    REQUIRE(bool(plain) == bool(withLayers));
+    if (plain) {
+      REQUIRE(plain->pdf == withLayers->pdf);
+      REQUIRE((plain->wi.x == withLayers->wi.x && plain->wi.y == withLayers->wi.y &&
+               plain->wi.z == withLayers->wi.z));
+      REQUIRE((plain->value.x == withLayers->value.x && plain->value.y == withLayers->value.y &&
+               plain->value.z == withLayers->value.z));
+      bsdf.evalLayerSets(wo, plain->wi, sizes, fused);
+      for (std::size_t k = 0; k < total; ++k)
+        REQUIRE((sampledLayers[k].x == fused[k].x && sampledLayers[k].y == fused[k].y &&
+                 sampledLayers[k].z == fused[k].z));
+    }
   }
 }
 
 }  // namespace
 
-TEST_CASE("hazy gloss: evalWithPdf and evalLayerSets equal the separate calls",
+TEST_CASE("hazy gloss and the haze edit: the one-call forms equal the separate calls",
           "[materials][hazy-gloss]") {
   checkFusedCallsEqualSeparate(HazyGloss(seedParams(0.2, 1.0 / 6)));
   HazyGlossParams coloured = seedParams(0.0833, 5.0 / 6);
@@ -242,4 +270,5 @@ TEST_CASE("hazy gloss: evalWithPdf and evalLayerSets equal the separate calls",
   checkFusedCallsEqualSeparate(HazyGloss(coloured));
   // A model without overrides takes the defaults of Bsdf.
   checkFusedCallsEqualSeparate(WardLobe(WardParams{0.1, 0.3, 0.8, WardVariant::Original}));
+  checkFusedCallsEqualSeparate(HazeEdit(seedParams(0.2, 1.0 / 6), 2.5));
 }
