@@ -30,13 +30,7 @@ class WardMixtureBsdf : public Bsdf {
   }
 
   Rgb evalWithPdf(const Vec3& wo, const Vec3& wi, double& pdfOut) const override {
-    auto g = wardGeometry(wo, wi, m_variant);
-    if (!g) {
-      pdfOut = 0;
-      return {};
-    }
-    pdfOut = m_sampler.pdf(*g, wi);
-    return self().evalWith(*g);
+    return evalWithPdfAndLayers(wo, wi, pdfOut, {}, {});
   }
 
   std::optional<BsdfSample> sample(const Vec3& wo, double u1, double u2,

@@ -101,12 +101,17 @@ double sinThetaOf(double v) {
 
 }  // namespace
 
-Vec3 EnvironmentLight::uvToDirection(double u, double v) {
+Vec3 EnvironmentLight::uvToDirection(double u, double v, double& sinTheta) {
   // φ = 2π (u - 1/2), θ = π v.
-  double sinPhi, cosPhi, sinTheta, cosTheta;
+  double sinPhi, cosPhi, cosTheta;
   core::sinCos2Pi(u - 0.5, sinPhi, cosPhi);
   core::sinCos2Pi(0.5 * v, sinTheta, cosTheta);
   return {sinTheta * sinPhi, cosTheta, -sinTheta * cosPhi};
+}
+
+Vec3 EnvironmentLight::uvToDirection(double u, double v) {
+  double sinTheta;
+  return uvToDirection(u, v, sinTheta);
 }
 
 Rgb EnvironmentLight::texel(int x, int y) const {
@@ -148,13 +153,11 @@ std::optional<EnvironmentLight::DirectionSample> EnvironmentLight::sampleDirecti
     double u1, double u2) const {
   if (!canSample()) return std::nullopt;
   Distribution2D::Sample s = m_distribution.sample(u1, u2);
-  // uvToDirection, with sin θ kept for the pdf.
-  double sinPhi, cosPhi, sinTheta, cosTheta;
-  core::sinCos2Pi(s.v * 0.5, sinTheta, cosTheta);
+  double sinTheta;
+  Vec3 dir = uvToDirection(s.u, s.v, sinTheta);
   if (s.pdf <= 0 || sinTheta <= 0) return std::nullopt;
-  core::sinCos2Pi(s.u - 0.5, sinPhi, cosPhi);
   DirectionSample out;
-  out.dir = {sinTheta * sinPhi, cosTheta, -sinTheta * cosPhi};
+  out.dir = dir;
   out.pdf = s.pdf / (2 * core::kPi * core::kPi * sinTheta);
   out.u = s.u;
   out.v = s.v;

@@ -71,6 +71,8 @@ class EnvironmentLight {
 
   static void directionToUv(const Vec3& dir, double& u, double& v);
   static Vec3 uvToDirection(double u, double v);
+  // The same, also giving sin θ (θ = π v).
+  static Vec3 uvToDirection(double u, double v, double& sinTheta);
 
  private:
   Rgb texel(int x, int y) const;

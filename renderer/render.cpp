@@ -92,7 +92,7 @@ void layerRatios(const FrameContext& ctx, const Rgb* parts, Rgb* out) {
 }
 
 // Per-layer working arrays of tracePath, written before they are read. They live with the
-// caller's pixel loop: zeroing 600 bytes for every path cost more than some of its shading.
+// caller's pixel loop: zeroing their 576 bytes for every path cost more than some of its shading.
 struct PathScratch {
   Rgb continuationRatio[kMaxLayers];
   Rgb lightRatio[kMaxLayers];
