@@ -502,13 +502,15 @@ void studySet(const Options& o) {
         100 * film.stats.convergedFraction, film.stats.noiseMean, film.stats.noiseMax,
         100 * object / double(film.alpha.size()));
   }
-  double n = double(frames.size()), all = double(specs.size()) * frameCount;
+  // Frames of one pose share a render (renderer::poseFrame): a rock of 48 frames renders 25.
+  const int poses = renderer::distinctPoseCount(stimuli::makeAnimation(first.animation));
+  double n = double(frames.size()), all = double(specs.size()) * poses;
   double perFrame = total / n, perFrameCpu = totalCpu / n;
   double set = perFrame * all, setIdle = perFrameCpu / o.threads * all;
   fmt::print(
-      "   extrapolated from these {} frames: {:.1f} s per frame -> {:.1f} h for {:.0f} frames"
-      " ({:.0f}x the 20-minute goal)\n",
-      frames.size(), perFrame, set / 3600, all, set / 1200);
+      "   extrapolated from these {} frames: {:.1f} s per frame -> {:.1f} h for {:.0f} renders"
+      " ({} stimuli x {} distinct poses of {} frames; {:.0f}x the 20-minute goal)\n",
+      frames.size(), perFrame, set / 3600, all, specs.size(), poses, frameCount, set / 1200);
   fmt::print(
       "   from CPU time, on {} otherwise idle cores: {:.1f} s per frame -> {:.1f} h ({:.1f}x the"
       " goal)\n",

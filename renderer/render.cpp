@@ -469,7 +469,21 @@ void validateSettings(const RenderSettings& s) {
   if (s.tileSize < 1) bad("tileSize", "must be >= 1");
 }
 
+int poseFrame(const Animation& animation, int frame) {
+  const auto* rock = std::get_if<RockAnimation>(&animation);
+  if (!rock || rock->frames % 2 != 0 || frame < 0 || frame >= rock->frames) return frame;
+  const int n = rock->frames, mirror = ((n / 2 - frame) % n + n) % n;
+  return std::min(frame, mirror);
+}
+
+int distinctPoseCount(const Animation& animation) {
+  int n = animationFrameCount(animation), count = 0;
+  for (int f = 0; f < n; ++f) count += poseFrame(animation, f) == f;
+  return count;
+}
+
 double animationAngleDeg(const Animation& animation, int frame) {
+  frame = poseFrame(animation, frame);  // one pose, one angle, to the bit
   return std::visit(
       [frame](const auto& a) -> double {
         using T = std::decay_t<decltype(a)>;
@@ -535,6 +549,8 @@ Film Renderer::renderFrame(int frameIndex, const RenderSettings& settings) const
   auto start = std::chrono::steady_clock::now();
 
   // Object-space tracing: the object turns by the animation, so rays and lighting turn back.
+  // Frames of one pose are rendered as the first of them, with its angle and its noise.
+  frameIndex = poseFrame(m_scene.animation, frameIndex);
   Mat3 objectToWorld = rotationY(animationAngleDeg(m_scene.animation, frameIndex));
   Mat3 worldToObject = objectToWorld.transposed();
   Mat3 toMap = rotationY(m_environmentRotationDeg).transposed() * objectToWorld;

@@ -87,6 +87,15 @@ using Animation = std::variant<StillAnimation, RockAnimation, TurntableAnimation
 double animationAngleDeg(const Animation& animation, int frame);
 // Number of frames (1 for a still).
 int animationFrameCount(const Animation& animation);
+// The frame whose render `frame` repeats: the lowest frame of the animation that shows the object
+// in the same pose. A rock's frames f and N/2 - f (mod N, N even) turn it by the same angle
+// (sin is symmetric about a quarter turn), so of its 48 frames 25 are distinct; the renderer
+// renders a frame as its pose frame (angle and noise seed), so frames of one pose are the same
+// bytes and a set renders each pose once. Frames outside [0, N) and other animations map to
+// themselves.
+int poseFrame(const Animation& animation, int frame);
+// Number of distinct poses among frames 0..N-1 (what a set of the animation must render).
+int distinctPoseCount(const Animation& animation);
 
 struct Scene {
   Shape shape = BlobShape{};

@@ -53,7 +53,7 @@ std::vector<int> assignShards(const std::vector<p::StimulusSpec>& specs, int cou
     if (g.members.empty()) {
       g.key = key;
       g.cost = params.source ? 1.0
-                             : double(framesToRender(params.animation, preview).size()) *
+                             : double(posesToRender(params.animation, preview)) *
                                    params.render.width * params.render.height;
     }
     g.members.push_back(i);

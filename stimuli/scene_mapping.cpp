@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <set>
 
 namespace apparatus::stimuli {
 namespace p = apparatus::protocols;
@@ -106,15 +107,17 @@ renderer::Scene makeScene(const p::StimulusParams& params) {
   scene.camera.elevationDeg = cam.elevationDeg;
   scene.camera.azimuthDeg = cam.azimuthDeg;
 
-  const p::AnimationSpec& anim = params.animation;
-  switch (anim.kind) {
-    case p::AnimationKind::None: scene.animation = renderer::StillAnimation{}; break;
-    case p::AnimationKind::Rock:
-      scene.animation = renderer::RockAnimation{anim.amplitudeDeg, anim.frames};
-      break;
-    case p::AnimationKind::Turntable: scene.animation = renderer::TurntableAnimation{anim.frames}; break;
-  }
+  scene.animation = makeAnimation(params.animation);
   return scene;
+}
+
+renderer::Animation makeAnimation(const p::AnimationSpec& anim) {
+  switch (anim.kind) {
+    case p::AnimationKind::None: return renderer::StillAnimation{};
+    case p::AnimationKind::Rock: return renderer::RockAnimation{anim.amplitudeDeg, anim.frames};
+    case p::AnimationKind::Turntable: return renderer::TurntableAnimation{anim.frames};
+  }
+  return renderer::StillAnimation{};
 }
 
 renderer::DisplayTransform makeDisplayTransform(const p::ToneMapSpec& tonemap, double exposure) {
@@ -159,6 +162,13 @@ std::vector<int> framesToRender(const p::AnimationSpec& animation, bool preview)
   }
   for (int i = 0; i < kPreviewFrames; ++i) out.push_back(i * frames / kPreviewFrames);
   return out;
+}
+
+int posesToRender(const p::AnimationSpec& animation, bool preview) {
+  const renderer::Animation a = makeAnimation(animation);
+  std::set<int> poses;
+  for (int f : framesToRender(animation, preview)) poses.insert(renderer::poseFrame(a, f));
+  return int(poses.size());
 }
 
 }  // namespace apparatus::stimuli

@@ -33,5 +33,10 @@ renderer::RenderSettings makeRenderSettings(const protocols::RenderSpec& render,
 // Frames a stimulus has (preview keeps at most kPreviewFrames, evenly spread over the cycle).
 inline constexpr int kPreviewFrames = 4;
 std::vector<int> framesToRender(const protocols::AnimationSpec& animation, bool preview);
+// How many of those frames must be rendered: frames of one pose share a render
+// (renderer::poseFrame), so a rock of 48 frames needs 25.
+int posesToRender(const protocols::AnimationSpec& animation, bool preview);
+// The renderer's animation for a protocol's.
+renderer::Animation makeAnimation(const protocols::AnimationSpec& animation);
 
 }  // namespace apparatus::stimuli

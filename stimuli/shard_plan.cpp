@@ -30,6 +30,7 @@ constexpr std::uint64_t kFixedGeometryBytes = 16ull << 20;
 
 struct RenderCost {
   int frames = 1;
+  int poses = 1;              // frames rendered (frames of one pose share a render)
   std::uint64_t pixels = 0;   // per frame
   std::uint64_t samples = 0;  // per frame, at most
   std::uint64_t channels = 13;
@@ -57,6 +58,7 @@ RenderCost costOf(const p::StimulusParams& params, bool preview) {
   const renderer::RenderSettings rs =
       makeRenderSettings(params.render, makeDisplayTransform(params.tonemap, 1.0), 1, preview);
   c.frames = int(framesToRender(params.animation, preview).size());
+  c.poses = posesToRender(params.animation, preview);
   c.pixels = std::uint64_t(rs.width) * std::uint64_t(rs.height);
   c.samples = c.pixels * std::uint64_t(std::max(1, rs.maxSpp));
   // Film channels: R G B A, var.R/G/B, spp, noise, N.x/y/z, Z; three per layer, plus a
@@ -214,8 +216,8 @@ ShardPlan planShards(const p::Protocol& protocol, const ShardPlanOptions& option
     std::uint64_t largestRender = 0;
     for (const RenderCost* c : costs) {
       e.renders += c->rendered ? 1 : 0;
-      e.pixels += c->pixels * std::uint64_t(c->frames);
-      e.sampleBudget += c->samples * std::uint64_t(c->frames);
+      e.pixels += c->pixels * std::uint64_t(c->poses);
+      e.sampleBudget += c->samples * std::uint64_t(c->poses);
       const std::uint64_t perPixel = c->channels * 4;
       const std::uint64_t held = std::uint64_t(c->frames) * c->pixels * perPixel +
                                  c->pixels * perPixel * 3 + c->geometryBytes;
@@ -227,7 +229,7 @@ ShardPlan planShards(const p::Protocol& protocol, const ShardPlanOptions& option
                                         std::uint64_t(concurrent) * largestRender;
     for (const RenderCost* c : costs)
       e.expectedSamples +=
-          std::uint64_t(double(c->samples) * plan.sppFraction) * std::uint64_t(c->frames);
+          std::uint64_t(double(c->samples) * plan.sppFraction) * std::uint64_t(c->poses);
     if (plan.samplesPerCoreSecond > 0 && !costs.empty()) {
       const double rate = plan.samplesPerCoreSecond * options.cores;
       const double fixed = double(e.renders) * plan.sceneSeconds +

@@ -6,7 +6,8 @@
 //   renders         distinct base renders among them (stimuli that differ only in their
 //                   manipulations share one render, stimuli/synthesize.hpp)
 //   frames          frames written (each stimulus's animation frames; preview keeps a few)
-//   pixels          rendered pixels, over every frame of every render
+//   pixels          rendered pixels, over every rendered frame of every render: frames of one
+//                   pose share a render (renderer::poseFrame; a rock of 48 frames renders 25)
 //   sampleBudget    pixels x max samples per pixel: the most camera samples adaptive sampling
 //                   may take (preview caps spp at 64 and quarters each side)
 //   expectedSamples sampleBudget x the fraction of it the probe renders used

@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <map>
 
 namespace apparatus::stimuli {
 namespace p = apparatus::protocols;
@@ -47,11 +48,23 @@ BaseFrames renderBase(const p::StimulusParams& params, const SynthesisSettings& 
   base.frameIndices = framesToRender(params.animation, settings.preview);
   base.fps = params.animation.kind == p::AnimationKind::None ? 0 : params.animation.fps;
   double sppSum = 0;
+  // A frame that shows a pose already rendered (a rock passes each pose twice) is that render:
+  // the renderer would give the same bytes again (renderer::poseFrame).
+  std::map<int, std::size_t> renderedPose;  // pose frame -> index in base.frames
+  std::map<int, double> poseSpp;
   for (std::size_t i = 0; i < base.frameIndices.size(); ++i) {
+    const int pose = renderer::poseFrame(scene.animation, base.frameIndices[i]);
+    if (auto it = renderedPose.find(pose); it != renderedPose.end()) {
+      base.frames.push_back(base.frames[it->second]);
+      sppSum += poseSpp[pose];
+      continue;
+    }
     if (!settings.progressLabel.empty())
       rs.progressLabel = fmt::format("{} frame {}/{}", settings.progressLabel, i + 1, base.frameIndices.size());
     renderer::Film film = renderer.renderFrame(base.frameIndices[i], rs);
     sppSum += film.stats.sppMean;
+    poseSpp[pose] = film.stats.sppMean;
+    renderedPose[pose] = base.frames.size();
     base.stats.maxSpp = std::max(base.stats.maxSpp, double(film.stats.sppMax));
     base.stats.noise = std::max(base.stats.noise, film.stats.noiseMax);
     base.frames.push_back(film.toImage());

@@ -314,6 +314,46 @@ TEST_CASE("animation: a turntable frame equals the same yaw as a static pose",
   CHECK(alphaTurned < 0.2 * alphaStill);
 }
 
+TEST_CASE("animation: a rock's frames of one pose are one render, to the byte",
+          "[renderer][render]") {
+  // amplitude sin(2 pi f / N) is the same for f and N/2 - f (mod N).
+  const RockAnimation rock{20, 48};
+  CHECK(poseFrame(rock, 1) == 1);
+  CHECK(poseFrame(rock, 23) == 1);
+  CHECK(poseFrame(rock, 24) == 0);
+  CHECK(poseFrame(rock, 12) == 12);
+  CHECK(poseFrame(rock, 47) == 25);
+  CHECK(poseFrame(rock, 36) == 36);
+  CHECK(distinctPoseCount(rock) == 25);
+  for (int f = 0; f < 48; ++f) {
+    INFO("frame " << f);
+    const int p = poseFrame(rock, f);
+    CHECK(p <= f);
+    CHECK(poseFrame(rock, p) == p);
+    CHECK(animationAngleDeg(rock, f) == animationAngleDeg(rock, p));
+    // Frames of different poses turn the object differently.
+    for (int g = 0; g < f; ++g)
+      if (poseFrame(rock, g) != p) CHECK(animationAngleDeg(rock, g) != animationAngleDeg(rock, f));
+  }
+  CHECK(distinctPoseCount(RockAnimation{20, 7}) == 7);  // odd: no frame repeats another
+  CHECK(poseFrame(RockAnimation{20, 7}, 3) == 3);
+  CHECK(distinctPoseCount(TurntableAnimation{48}) == 48);
+  CHECK(poseFrame(rock, 60) == 60);  // outside the cycle: left alone
+
+  Scene scene;
+  scene.shape = BlobShape{6, 0.4, 2, 4};
+  scene.material = std::make_shared<materials::Lambertian>(Rgb{0.7, 0.7, 0.7});
+  scene.lighting = ProceduralLight{EnvironmentPreset::Studio, 0, 1};
+  scene.animation = RockAnimation{30, 8};
+  Renderer renderer(scene);
+  RenderSettings s = smallSettings(24, 8);
+  Film f1 = renderer.renderFrame(1, s), f3 = renderer.renderFrame(3, s),
+       f2 = renderer.renderFrame(2, s);
+  CHECK(f1.rgb == f3.rgb);
+  CHECK(f1.alpha == f3.alpha);
+  CHECK(f1.rgb != f2.rgb);
+}
+
 TEST_CASE("adaptive sampling reaches the noise target and its noise estimate is honest",
           "[renderer][render][adaptive]") {
   Scene scene;

@@ -1,6 +1,7 @@
 // Stimulus-set generation: determinism, resume, integrity, sharding, interruption.
 #include "core/error.hpp"
 #include "core/file_io.hpp"
+#include "core/image_io.hpp"
 #include "protocols/protocol.hpp"
 #include "stimuli/generate.hpp"
 #include "support/run_command.hpp"
@@ -8,6 +9,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <fcntl.h>
@@ -54,6 +56,22 @@ TEST_CASE("generating twice gives identical bytes and the second run makes nothi
   CHECK(first.frames == 8);
   auto bytes = folderBytes(options.outDir);
   CHECK(bytes.size() == 4 * 2 * 3 + 1);  // exr, png, mask per frame + contact sheet
+  // A rock of two frames turns by sin(0) and sin(pi): one pose, rendered once, so both frames
+  // hold the same pixels in every channel (only the frame number in the header differs).
+  int pairs = 0;
+  for (const auto& e : fs::directory_iterator(options.outDir))
+    if (e.is_directory()) {
+      const core::Image f0 = core::readImage(e.path() / "frame-000.exr");
+      const core::Image f1 = core::readImage(e.path() / "frame-001.exr");
+      REQUIRE(f0.channelNames() == f1.channelNames());
+      for (const auto& name : f0.channelNames()) {
+        INFO(e.path().filename().string() << " channel " << name);
+        const auto a = f0.channel(name), b = f1.channel(name);
+        CHECK(std::equal(a.begin(), a.end(), b.begin(), b.end()));
+      }
+      ++pairs;
+    }
+  CHECK(pairs == 4);
 
   auto t0 = std::chrono::steady_clock::now();
   auto second = stimuli::generateSet(protocol, options);

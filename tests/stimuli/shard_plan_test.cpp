@@ -23,6 +23,7 @@ namespace {
 const std::string kTiny = std::string(APPARATUS_TEST_DATA) + "/cluster/tiny-cluster.yaml";
 constexpr std::uint64_t kPixels = 128 * 128;
 constexpr int kFrames = 8;
+constexpr int kPoses = 5;  // a rock of 8 frames: 0 = 4, 1 = 3, 2, 5 = 7, 6
 constexpr std::uint64_t kMaxSpp = 256;
 constexpr std::uint64_t kExposureSamples = 6 * 64 * 64 * 16;
 
@@ -52,10 +53,11 @@ TEST_CASE("shard plan: the partition is generate's and the counts follow from th
   for (const auto& s : plan.shards) {
     INFO("shard " << s.index);
     CHECK(s.stimuli == expected[s.index]);
-    // Every stimulus is its own render here (no manipulations): 8 frames of 128 x 128 each.
+    // Every stimulus is its own render here (no manipulations): 8 frames of 128 x 128 each,
+    // of which 5 distinct poses are rendered.
     CHECK(s.renders == s.stimuli);
     CHECK(s.frames == s.stimuli * kFrames);
-    CHECK(s.pixels == std::uint64_t(s.stimuli) * kFrames * kPixels);
+    CHECK(s.pixels == std::uint64_t(s.stimuli) * kPoses * kPixels);
     CHECK(s.sampleBudget == s.pixels * kMaxSpp);
     CHECK(s.expectedSamples == s.sampleBudget);  // no probe: the whole budget is expected
     stimuliSum += s.stimuli;
@@ -161,9 +163,11 @@ TEST_CASE("shard plan: probe renders measure a rate; plan-cluster prints the req
   CHECK(plan.samplesPerCoreSecond > 1e3);
   CHECK(plan.sppFraction > 0);
   CHECK(plan.sppFraction <= 1);
-  // Preview: quarter size (32 x 32) and at most 64 spp.
+  // Preview: quarter size (32 x 32) and at most 64 spp; of the frames 0, 2, 4, 6 it keeps,
+  // 4 shows frame 0's pose, so three are rendered.
   for (const auto& s : plan.shards) {
-    CHECK(s.pixels == std::uint64_t(s.frames) * 32 * 32);
+    CHECK(s.frames == s.stimuli * 4);
+    CHECK(s.pixels == std::uint64_t(s.stimuli) * 3 * 32 * 32);
     CHECK(s.sampleBudget == s.pixels * 64);
     CHECK(s.expectedSamples <= s.sampleBudget);
   }
