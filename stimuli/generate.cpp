@@ -110,7 +110,7 @@ SetExposure computeSetExposure(const p::Protocol& protocol, bool preview) {
   for (std::size_t i = 0; i < specs.size(); ++i) {
     const p::StimulusParams& params = specs[i].stimulus;
     if (params.source) {
-      frames.push_back(loadSource(*params.source).frames.front());
+      frames.push_back(loadSource(*params.source).frame(0));
       continue;
     }
     p::StimulusParams small = params;
@@ -193,7 +193,7 @@ static ManifestStimulus writeStimulus(const fs::path& dir, const p::StimulusSpec
   entry.seed = spec.seed;
   entry.space = spec.space;
   entry.params = manifestParams(spec);
-  entry.frames = int(base.frames.size());
+  entry.frames = int(base.frameCount());
   entry.fps = base.fps;
   entry.stats = base.stats;
   const renderer::DisplayTransform display = makeDisplayTransform(spec.stimulus.tonemap, exposure);
@@ -204,9 +204,9 @@ static ManifestStimulus writeStimulus(const fs::path& dir, const p::StimulusSpec
   core::PngWriteOptions mask;
   mask.bitDepth = spec.stimulus.tonemap.pngBits;
   mask.encodeSrgb = false;
-  for (std::size_t i = 0; i < base.frames.size(); ++i) {
+  for (std::size_t i = 0; i < base.frameCount(); ++i) {
     const int frame = base.frameIndices[i];
-    core::Image linear = applyManipulations(base.frames[i], spec.stimulus.manipulations, protocolSeed);
+    core::Image linear = applyManipulations(base.frame(i), spec.stimulus.manipulations, protocolSeed);
     tagImage(linear, spec, frame);
     const std::string stem = fmt::format("{}/frame-{:03}", spec.id, frame);
     core::ExrWriteOptions exr;
@@ -394,7 +394,7 @@ GenerateReport generateSet(const p::Protocol& protocol, const GenerateOptions& o
           std::stable_sort(manifest.stimuli.begin(), manifest.stimuli.end(), byIndex);
           writeManifest(manifestPath, manifest);
           report.made++;
-          report.frames += int(base.frames.size());
+          report.frames += int(base.frameCount());
           progress.advance();
         }
       } catch (...) {

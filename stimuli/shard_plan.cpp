@@ -219,7 +219,7 @@ ShardPlan planShards(const p::Protocol& protocol, const ShardPlanOptions& option
       e.pixels += c->pixels * std::uint64_t(c->poses);
       e.sampleBudget += c->samples * std::uint64_t(c->poses);
       const std::uint64_t perPixel = c->channels * 4;
-      const std::uint64_t held = std::uint64_t(c->frames) * c->pixels * perPixel +
+      const std::uint64_t held = std::uint64_t(c->poses) * c->pixels * perPixel +
                                  c->pixels * perPixel * 3 + c->geometryBytes;
       largestRender = std::max(largestRender, held);
     }

@@ -23,7 +23,7 @@
 //                                                  held at once by every shard (set-percentile
 //                                                  exposure only, computeSetExposure)
 //   + jobs x largest render:
-//        frames x pixels x C x 4                   every frame of the render, held until written
+//        poses x pixels x C x 4                    every rendered frame, held until written
 //        + pixels x C x 4 x 3                      film, its accumulators, a manipulated copy
 //        + geometry                                 blob/sphere: 16 MiB; mesh: 12 x file size
 // Time model: renders x scene build + expected samples / (rate x cores), plus the exposure

@@ -50,12 +50,12 @@ BaseFrames renderBase(const p::StimulusParams& params, const SynthesisSettings& 
   double sppSum = 0;
   // A frame that shows a pose already rendered (a rock passes each pose twice) is that render:
   // the renderer would give the same bytes again (renderer::poseFrame).
-  std::map<int, std::size_t> renderedPose;  // pose frame -> index in base.frames
+  std::map<int, std::size_t> renderedPose;  // pose frame -> index in base.images
   std::map<int, double> poseSpp;
   for (std::size_t i = 0; i < base.frameIndices.size(); ++i) {
     const int pose = renderer::poseFrame(scene.animation, base.frameIndices[i]);
     if (auto it = renderedPose.find(pose); it != renderedPose.end()) {
-      base.frames.push_back(base.frames[it->second]);
+      base.imageOf.push_back(it->second);
       sppSum += poseSpp[pose];
       continue;
     }
@@ -64,10 +64,11 @@ BaseFrames renderBase(const p::StimulusParams& params, const SynthesisSettings& 
     renderer::Film film = renderer.renderFrame(base.frameIndices[i], rs);
     sppSum += film.stats.sppMean;
     poseSpp[pose] = film.stats.sppMean;
-    renderedPose[pose] = base.frames.size();
+    renderedPose[pose] = base.images.size();
     base.stats.maxSpp = std::max(base.stats.maxSpp, double(film.stats.sppMax));
     base.stats.noise = std::max(base.stats.noise, film.stats.noiseMax);
-    base.frames.push_back(film.toImage());
+    base.imageOf.push_back(base.images.size());
+    base.images.push_back(film.toImage());
   }
   base.stats.meanSpp = base.frameIndices.empty() ? 0 : sppSum / base.frameIndices.size();
   base.stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -121,7 +122,8 @@ BaseFrames loadSource(const p::SourceSpec& source) {
     auto v = image.channel(c);
     for (std::size_t i = 0; i < v.size(); ++i) v[i] *= a[i];
   }
-  base.frames.push_back(std::move(image));
+  base.imageOf.push_back(0);
+  base.images.push_back(std::move(image));
   return base;
 }
 

@@ -34,10 +34,16 @@ struct SynthesisSettings {
 
 struct BaseFrames {
   std::vector<int> frameIndices;   // animation frames, in order
-  std::vector<core::Image> frames; // linear, premultiplied radiance + AOVs (see renderer/film.hpp)
+  // The distinct images: linear, premultiplied radiance + AOVs (see renderer/film.hpp). Frames
+  // of one pose share one (renderer::poseFrame), so a rock holds about half its frames.
+  std::vector<core::Image> images;
+  std::vector<std::size_t> imageOf;  // per frame (as frameIndices): its entry in images
   RenderStats stats;               // spp, noise, seconds over all frames
   double fps = 0;                  // 0 for a still
   bool rendered = false;           // false: loaded from an external source
+
+  std::size_t frameCount() const { return frameIndices.size(); }
+  const core::Image& frame(std::size_t i) const { return images[imageOf[i]]; }
 };
 
 // Identity of the base render of a stimulus (SHA-256 hex); equal keys give identical renders.
