@@ -51,19 +51,19 @@ BaseFrames renderBase(const p::StimulusParams& params, const SynthesisSettings& 
   // A frame that shows a pose already rendered (a rock passes each pose twice) is that render:
   // the renderer would give the same bytes again (renderer::poseFrame).
   std::map<int, std::size_t> renderedPose;  // pose frame -> index in base.images
-  std::map<int, double> poseSpp;
+  std::vector<double> imageSpp;             // per image, its mean spp
   for (std::size_t i = 0; i < base.frameIndices.size(); ++i) {
     const int pose = renderer::poseFrame(scene.animation, base.frameIndices[i]);
     if (auto it = renderedPose.find(pose); it != renderedPose.end()) {
       base.imageOf.push_back(it->second);
-      sppSum += poseSpp[pose];
+      sppSum += imageSpp[it->second];
       continue;
     }
     if (!settings.progressLabel.empty())
       rs.progressLabel = fmt::format("{} frame {}/{}", settings.progressLabel, i + 1, base.frameIndices.size());
     renderer::Film film = renderer.renderFrame(base.frameIndices[i], rs);
     sppSum += film.stats.sppMean;
-    poseSpp[pose] = film.stats.sppMean;
+    imageSpp.push_back(film.stats.sppMean);
     renderedPose[pose] = base.images.size();
     base.stats.maxSpp = std::max(base.stats.maxSpp, double(film.stats.sppMax));
     base.stats.noise = std::max(base.stats.noise, film.stats.noiseMax);
