@@ -503,7 +503,7 @@ void studySet(const Options& o) {
         100 * object / double(film.alpha.size()));
   }
   // Frames of one pose share a render (renderer::poseFrame): a rock of 48 frames renders 25.
-  const int poses = renderer::distinctPoseCount(stimuli::makeAnimation(first.animation));
+  const int poses = stimuli::posesToRender(first.animation, false);
   double n = double(frames.size()), all = double(specs.size()) * poses;
   double perFrame = total / n, perFrameCpu = totalCpu / n;
   double set = perFrame * all, setIdle = perFrameCpu / o.threads * all;

@@ -476,12 +476,6 @@ int poseFrame(const Animation& animation, int frame) {
   return std::min(frame, mirror);
 }
 
-int distinctPoseCount(const Animation& animation) {
-  int n = animationFrameCount(animation), count = 0;
-  for (int f = 0; f < n; ++f) count += poseFrame(animation, f) == f;
-  return count;
-}
-
 double animationAngleDeg(const Animation& animation, int frame) {
   frame = poseFrame(animation, frame);  // one pose, one angle, to the bit
   return std::visit(

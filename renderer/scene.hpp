@@ -94,8 +94,6 @@ int animationFrameCount(const Animation& animation);
 // bytes and a set renders each pose once. Frames outside [0, N) and other animations map to
 // themselves.
 int poseFrame(const Animation& animation, int frame);
-// Number of distinct poses among frames 0..N-1 (what a set of the animation must render).
-int distinctPoseCount(const Animation& animation);
 
 struct Scene {
   Shape shape = BlobShape{};

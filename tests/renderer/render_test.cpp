@@ -318,6 +318,11 @@ TEST_CASE("animation: a rock's frames of one pose are one render, to the byte",
           "[renderer][render]") {
   // amplitude sin(2 pi f / N) is the same for f and N/2 - f (mod N).
   const RockAnimation rock{20, 48};
+  auto distinctPoseCount = [](const Animation& a) {
+    int count = 0;
+    for (int f = 0; f < animationFrameCount(a); ++f) count += poseFrame(a, f) == f;
+    return count;
+  };
   CHECK(poseFrame(rock, 1) == 1);
   CHECK(poseFrame(rock, 23) == 1);
   CHECK(poseFrame(rock, 24) == 0);
