@@ -4,6 +4,7 @@
 #include "renderer/mesh_io.hpp"
 #include "renderer/primitives.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -114,27 +115,75 @@ bool Geometry::intersect(const Ray& ray, SurfaceHit& hit) const {
   rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
   rtcIntersect1(m_scene->handle(), &context, &rh);
   if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
-  hit.t = rh.ray.tfar;
+  surfaceAt(ray, rh.ray.tfar, rh.hit.primID, rh.hit.u, rh.hit.v, hit);
+  return true;
+}
+
+void Geometry::intersectPacket(std::span<const Ray> rays, const bool* active, SurfaceHit* hits,
+                               bool* found) const {
+  const int count = int(std::min<std::size_t>(rays.size(), kPacketRays));
+  alignas(64) int valid[kPacketRays] = {};
+  bool any = false;
+  for (int i = 0; i < count; ++i) {
+    valid[i] = active[i] ? -1 : 0;
+    any |= active[i];
+    found[i] = false;
+  }
+  if (!any) return;
+  alignas(64) RTCRayHit16 rh;
+  const float tnear = float(m_epsilon);
+  for (int i = 0; i < kPacketRays; ++i) {
+    // Unused lanes get a valid ray all the same: Embree reads every lane's data.
+    const Ray& ray = rays[std::size_t(std::min(i, count - 1))];
+    rh.ray.org_x[i] = float(ray.origin.x);
+    rh.ray.org_y[i] = float(ray.origin.y);
+    rh.ray.org_z[i] = float(ray.origin.z);
+    rh.ray.dir_x[i] = float(ray.dir.x);
+    rh.ray.dir_y[i] = float(ray.dir.y);
+    rh.ray.dir_z[i] = float(ray.dir.z);
+    rh.ray.tnear[i] = tnear;
+    rh.ray.tfar[i] = std::numeric_limits<float>::infinity();
+    rh.ray.time[i] = 0;
+    rh.ray.mask[i] = 0xffffffffu;
+    rh.ray.id[i] = unsigned(i);
+    rh.ray.flags[i] = 0;
+    rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+  }
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  rtcIntersect16(valid, m_scene->handle(), &context, &rh);
+  for (int i = 0; i < count; ++i) {
+    if (!active[i] || rh.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) continue;
+    found[i] = true;
+    surfaceAt(rays[std::size_t(i)], rh.ray.tfar[i], rh.hit.primID[i], rh.hit.u[i], rh.hit.v[i],
+              hits[i]);
+  }
+}
+
+void Geometry::surfaceAt(const Ray& ray, float t, unsigned primID, float u, float v,
+                         SurfaceHit& hit) const {
+  hit.t = t;
   if (m_sphere) {
     Vec3 p = ray.origin + ray.dir * hit.t;
     Vec3 n = normalize(p);
     hit.position = n;  // back onto the unit sphere
     hit.geometricNormal = n;
     hit.shadingNormal = n;
-    return true;
+    return;
   }
-  const Triangle& tri = m_mesh->triangles[rh.hit.primID];
+  const Triangle& tri = m_mesh->triangles[primID];
   Vec3 p0(m_mesh->positions[tri[0]]), p1(m_mesh->positions[tri[1]]), p2(m_mesh->positions[tri[2]]);
-  double u = rh.hit.u, v = rh.hit.v, w = 1 - u - v;
-  hit.position = p0 * w + p1 * u + p2 * v;
+  double du = u, dv = v, w = 1 - du - dv;
+  hit.position = p0 * w + p1 * du + p2 * dv;
   Vec3 ng = cross(p1 - p0, p2 - p0);
   double len = length(ng);
   hit.geometricNormal = len > 0 ? ng / len : Vec3{0, 0, 1};
-  Vec3 ns = Vec3(m_mesh->normals[tri[0]]) * w + Vec3(m_mesh->normals[tri[1]]) * u +
-            Vec3(m_mesh->normals[tri[2]]) * v;
+  Vec3 ns = Vec3(m_mesh->normals[tri[0]]) * w + Vec3(m_mesh->normals[tri[1]]) * du +
+            Vec3(m_mesh->normals[tri[2]]) * dv;
   double lenS = length(ns);
   hit.shadingNormal = lenS > 0 ? ns / lenS : hit.geometricNormal;
-  return true;
 }
 
 bool Geometry::occluded(const Ray& ray) const {

@@ -9,6 +9,7 @@
 
 #include <memory>
 #include <optional>
+#include <span>
 
 namespace apparatus::renderer {
 
@@ -25,6 +26,13 @@ class Geometry {
   Geometry(const Shape& shape, const ObjectPose& pose);
 
   bool intersect(const Ray& ray, SurfaceHit& hit) const;
+  // The closest hits of up to kPacketRays rays at once: found[i] and hits[i] are what
+  // intersect(rays[i], ...) gives, to the bit; rays with active[i] false are skipped (found
+  // false). A camera's rays through one pixel share nearly all of their traversal, and Embree's
+  // packet kernels trace them several times faster than one at a time.
+  static constexpr int kPacketRays = 16;
+  void intersectPacket(std::span<const Ray> rays, const bool* active, SurfaceHit* hits,
+                       bool* found) const;
   // Closest-hit query only (no surface reconstruction): what raw ray benchmarks time.
   bool intersectRaw(const Ray& ray, float& t) const;
   bool occluded(const Ray& ray) const;
@@ -39,6 +47,10 @@ class Geometry {
   double rayEpsilon() const { return m_epsilon; }
 
  private:
+  // The surface at parameter t of a ray that Embree found to hit triangle primID at (u, v).
+  void surfaceAt(const Ray& ray, float t, unsigned primID, float u, float v,
+                 SurfaceHit& hit) const;
+
   std::shared_ptr<EmbreeDevice> m_device;
   std::unique_ptr<EmbreeScene> m_scene;
   std::optional<TriangleMesh> m_mesh;

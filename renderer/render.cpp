@@ -99,15 +99,23 @@ struct PathScratch {
   Rgb parts[kMaxLayers];  // the layer parts, asked for with the BSDF's value at the first vertex
 };
 
+// A camera ray and what the packet it was traced in found: traced is false for a ray that
+// passes beside the object's bounding sphere (not traced, nor counted), hit is null for a miss.
+struct CameraRay {
+  Ray ray;
+  bool traced = false;
+  const SurfaceHit* hit = nullptr;
+};
+
 void tracePath(const FrameContext& ctx, PixelSampler& sampler, double rasterX, double rasterY,
-               PathSample& out, PathScratch& scratch) {
+               const CameraRay& camera, PathSample& out, PathScratch& scratch) {
   const RenderSettings& settings = *ctx.settings;
   const Geometry& geometry = *ctx.geometry;
   const EnvironmentLight& env = *ctx.environment;
   const bool wantLayers = ctx.layerCount > 0;
   const double eps = geometry.rayEpsilon();
 
-  Ray ray = ctx.camera.generate(rasterX, rasterY);
+  Ray ray = camera.ray;
   // A spatially varying material needs the pixel's footprint at the first hit.
   Ray rayDx, rayDy;
   if (ctx.spatial) {
@@ -130,10 +138,16 @@ void tracePath(const FrameContext& ctx, PixelSampler& sampler, double rasterX, d
 
   for (int vertex = 0;; ++vertex) {
     SurfaceHit hit;
-    // A camera ray that passes beside the object's bounding sphere is not traced (nor counted).
-    const bool traced = vertex > 0 || !geometry.cannotHit(ray);
-    out.rays += traced;
-    if (!traced || !geometry.intersect(ray, hit)) {
+    bool found;
+    if (vertex == 0) {
+      out.rays += camera.traced;
+      found = camera.hit != nullptr;
+      if (found) hit = *camera.hit;
+    } else {
+      ++out.rays;
+      found = geometry.intersect(ray, hit);
+    }
+    if (!found) {
       Vec3 m = ctx.toMap * ray.dir;
       if (vertex == 0) {
         if (settings.background == Background::Environment) {
@@ -335,45 +349,68 @@ std::uint32_t firstSamples(const RenderSettings& settings) {
 // What the first pass learnt about a pixel.
 enum PixelFlags : std::uint8_t { kRadianceVaries = 1, kCoverageVaries = 2 };
 
-// Pixel (x, y)'s samples from index acc.n up to `target`.
+// Pixel (x, y)'s samples from index acc.n up to `target`, in packets of camera rays: the
+// filter offsets of a packet's samples are drawn and its camera rays traced together, then each
+// sample's path continues where its stream left off, so the numbers and hits, and therefore
+// the pixel, are those of tracing the samples one after another.
 void samplePixel(const FrameContext& ctx, PixelSampler& sampler, int x, int y,
                  PixelAccumulator& acc, std::uint32_t target, std::uint64_t& rays) {
+  constexpr int kPacket = Geometry::kPacketRays;
   const RenderSettings& settings = *ctx.settings;
+  const Geometry& geometry = *ctx.geometry;
   PathSample s;
   PathScratch scratch;
-  for (; acc.n < target; ++acc.n) {
-    sampler.startSample(acc.n);
-    double fx, fy;
-    sampler.next2D(fx, fy);
-    double dx, dy;
-    if (settings.filter == PixelFilter::Box) {
-      dx = fx - 0.5;
-      dy = fy - 0.5;
-    } else {
-      dx = sampleTent(fx, settings.filterRadius);
-      dy = sampleTent(fy, settings.filterRadius);
+  Ray cameraRays[kPacket];
+  double rasterX[kPacket], rasterY[kPacket];
+  bool traced[kPacket], found[kPacket];
+  SurfaceHit hits[kPacket];
+  PixelSampler::Position positions[kPacket];
+  while (acc.n < target) {
+    const int count = int(std::min<std::uint32_t>(kPacket, target - acc.n));
+    for (int k = 0; k < count; ++k) {
+      sampler.startSample(acc.n + std::uint32_t(k));
+      double fx, fy;
+      sampler.next2D(fx, fy);
+      double dx, dy;
+      if (settings.filter == PixelFilter::Box) {
+        dx = fx - 0.5;
+        dy = fy - 0.5;
+      } else {
+        dx = sampleTent(fx, settings.filterRadius);
+        dy = sampleTent(fy, settings.filterRadius);
+      }
+      positions[k] = sampler.position();
+      rasterX[k] = x + 0.5 + dx;
+      rasterY[k] = y + 0.5 + dy;
+      cameraRays[k] = ctx.camera.generate(rasterX[k], rasterY[k]);
+      traced[k] = !geometry.cannotHit(cameraRays[k]);
     }
-    s.radiance = s.background = Rgb{};
-    s.hit = false;
-    s.rays = 0;
-    for (int k = 0; k < ctx.layerCount; ++k) s.layers[k] = Rgb{};
-    tracePath(ctx, sampler, x + 0.5 + dx, y + 0.5 + dy, s, scratch);
-    rays += s.rays;
-    auto b = std::min<std::uint32_t>(kBlocks - 1, acc.n / acc.blockSize);
-    for (int c = 0; c < 3; ++c) {
-      double r = s.radiance[c];
-      acc.sum[c] += r;
-      acc.sumSq[c] += r * r;
-      acc.block[b][c] += r;
-      acc.background[c] += s.background[c];
+    geometry.intersectPacket({cameraRays, std::size_t(count)}, traced, hits, found);
+    for (int k = 0; k < count; ++k, ++acc.n) {
+      sampler.resume(positions[k]);
+      s.radiance = s.background = Rgb{};
+      s.hit = false;
+      s.rays = 0;
+      for (int l = 0; l < ctx.layerCount; ++l) s.layers[l] = Rgb{};
+      tracePath(ctx, sampler, rasterX[k], rasterY[k],
+                {cameraRays[k], traced[k], found[k] ? &hits[k] : nullptr}, s, scratch);
+      rays += s.rays;
+      auto b = std::min<std::uint32_t>(kBlocks - 1, acc.n / acc.blockSize);
+      for (int c = 0; c < 3; ++c) {
+        double r = s.radiance[c];
+        acc.sum[c] += r;
+        acc.sumSq[c] += r * r;
+        acc.block[b][c] += r;
+        acc.background[c] += s.background[c];
+      }
+      if (s.hit) {
+        acc.hits += 1;
+        for (int c = 0; c < 3; ++c) acc.normal[c] += s.normal[c];
+        acc.depth += s.depth;
+      }
+      for (int l = 0; l < ctx.layerCount; ++l)
+        for (int c = 0; c < 3; ++c) acc.layers[l][c] += s.layers[l][c];
     }
-    if (s.hit) {
-      acc.hits += 1;
-      for (int c = 0; c < 3; ++c) acc.normal[c] += s.normal[c];
-      acc.depth += s.depth;
-    }
-    for (int k = 0; k < ctx.layerCount; ++k)
-      for (int c = 0; c < 3; ++c) acc.layers[k][c] += s.layers[k][c];
   }
 }
 

@@ -29,6 +29,22 @@ class PixelSampler {
     m_dimension = 0;
     m_rngSeeded = false;
   }
+  // Where the current sample's stream stands. resume() continues it later with the numbers one
+  // uninterrupted pass would have drawn: the integrator draws the pixel-filter pairs of a whole
+  // packet of camera rays before it traces any of their paths.
+  struct Position {
+    std::uint32_t index = 0, dimension = 0;
+    core::Pcg32 rng;
+    bool rngSeeded = false;
+  };
+  Position position() const { return {m_index, m_dimension, m_rng, m_rngSeeded}; }
+  void resume(const Position& p) {
+    m_index = p.index;
+    m_dimension = p.dimension;
+    m_rng = p.rng;
+    m_rngSeeded = p.rngSeeded;
+  }
+
   // Next pair of the current sample, both in [0, 1).
   void next2D(double& u1, double& u2);
   // Next triple of the current sample: the first three Sobol dimensions of one shuffled

@@ -208,3 +208,57 @@ TEST_CASE("rays that Geometry::cannotHit rules out never hit", "[renderer][blob]
     CHECK(ruledOut > 1000);
   }
 }
+
+TEST_CASE("packets of camera rays find what single rays find", "[renderer][blob]") {
+  // The integrator traces a pixel's camera rays 16 at a time (Geometry::intersectPacket).
+  // Embree's packet kernels may round a hit's coordinates differently from its one-ray kernel
+  // in the last bit, on rare rays; which rays hit, and where, must agree. Rays 16 to a pixel,
+  // jittered, some lanes inactive, the last packet of each pixel partly filled.
+  std::vector<Shape> shapes = {BlobShape{7, kMaxBumpiness, 6, 5}, SphereShape{},
+                               PlateShape{0.5, 2.0, 16}};
+  for (const Shape& shape : shapes) {
+    Geometry geometry(shape, ObjectPose{10, 20, 30});
+    Camera camera;
+    camera.elevationDeg = 25;
+    const int size = 48;
+    CameraModel model(camera, size, size);
+    core::Pcg32 rng(9);
+    constexpr int kPacket = Geometry::kPacketRays;
+    int hits = 0, exact = 0, compared = 0;
+    for (int y = 0; y < size; ++y)
+      for (int x = 0; x < size; ++x) {
+        const int count = (x + y) % 3 == 0 ? 7 : kPacket;
+        Ray rays[kPacket];
+        bool active[kPacket], found[kPacket];
+        SurfaceHit packetHits[kPacket];
+        for (int k = 0; k < count; ++k) {
+          rays[k] = model.generate(x + rng.nextDouble(), y + rng.nextDouble());
+          active[k] = rng.nextDouble() < 0.9;
+          found[k] = true;  // must be overwritten
+        }
+        geometry.intersectPacket({rays, std::size_t(count)}, active, packetHits, found);
+        for (int k = 0; k < count; ++k) {
+          SurfaceHit single;
+          const bool singleFound = geometry.intersect(rays[k], single);
+          if (!active[k]) {
+            REQUIRE_FALSE(found[k]);
+            continue;
+          }
+          REQUIRE(found[k] == singleFound);
+          if (!singleFound) continue;
+          ++hits;
+          const SurfaceHit& p = packetHits[k];
+          CHECK(p.t == Approx(single.t).epsilon(1e-6));
+          CHECK(length(p.position - single.position) < 1e-6);
+          CHECK(length(p.shadingNormal - single.shadingNormal) < 1e-5);
+          CHECK(dot(p.geometricNormal, single.geometricNormal) > 1 - 1e-9);
+          ++compared;
+          exact += p.t == single.t && p.position.x == single.position.x &&
+                   p.position.y == single.position.y && p.position.z == single.position.z;
+        }
+      }
+    CHECK(hits > 5000);
+    // Nearly all agree to the bit.
+    CHECK(exact > 0.99 * compared);
+  }
+}

@@ -172,3 +172,49 @@ TEST_CASE("Sobol dimensions 2 and 3 match their direction-number definitions",
   CHECK(sobolSecond(3) == 0x40000000u);
   CHECK(sobolSecond(4) == 0xa0000000u);
 }
+
+TEST_CASE("a sample resumed from its position continues its stream unchanged",
+          "[renderer][sampler]") {
+  // The integrator draws the first slot of 16 samples, traces their camera rays together, then
+  // resumes each sample in turn: the numbers must be those of one uninterrupted pass, for both
+  // kinds and past kMaxSobolPairs (where both draw from PCG32, whose state the position holds).
+  for (auto kind : {SamplerKind::Sobol, SamplerKind::Independent}) {
+    PixelSampler straight(11, kind), interleaved(11, kind);
+    constexpr std::uint32_t kPacket = 16, kSlots = PixelSampler::kMaxSobolPairs + 6;
+    for (std::uint32_t first = 0; first < 64; first += kPacket) {
+      std::vector<PixelSampler::Position> positions;
+      std::vector<double> firstSlot;
+      for (std::uint32_t k = 0; k < kPacket; ++k) {
+        interleaved.startSample(first + k);
+        double u1, u2;
+        interleaved.next2D(u1, u2);
+        firstSlot.insert(firstSlot.end(), {u1, u2});
+        positions.push_back(interleaved.position());
+      }
+      for (std::uint32_t k = 0; k < kPacket; ++k) {
+        straight.startSample(first + k);
+        double a1, a2, b1, b2, b3, c1, c2, c3;
+        straight.next2D(a1, a2);
+        CHECK(a1 == firstSlot[2 * k]);
+        CHECK(a2 == firstSlot[2 * k + 1]);
+        interleaved.resume(positions[k]);
+        for (std::uint32_t d = 1; d < kSlots; ++d) {
+          if (d % 3 == 1) {
+            straight.next3D(b1, b2, b3);
+            interleaved.next3D(c1, c2, c3);
+            CHECK(b3 == c3);
+          } else if (d % 3 == 2) {
+            b1 = straight.next1D();
+            c1 = interleaved.next1D();
+            b2 = c2 = 0;
+          } else {
+            straight.next2D(b1, b2);
+            interleaved.next2D(c1, c2);
+          }
+          REQUIRE(b1 == c1);
+          REQUIRE(b2 == c2);
+        }
+      }
+    }
+  }
+}
