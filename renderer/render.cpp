@@ -136,6 +136,7 @@ void tracePath(const FrameContext& ctx, PixelSampler& sampler, double rasterX, d
     for (int k = 0; k < ctx.layerCount; ++k) out.layers[k] += c * ratio[k];
   };
 
+  bool leftObject = false;  // the ray left the last vertex through a clear side
   for (int vertex = 0;; ++vertex) {
     SurfaceHit hit;
     bool found;
@@ -143,6 +144,8 @@ void tracePath(const FrameContext& ctx, PixelSampler& sampler, double rasterX, d
       out.rays += camera.traced;
       found = camera.hit != nullptr;
       if (found) hit = *camera.hit;
+    } else if (leftObject) {
+      found = false;  // left through a clear side: it would miss (not traced, nor counted)
     } else {
       ++out.rays;
       found = geometry.intersect(ray, hit);
@@ -170,10 +173,13 @@ void tracePath(const FrameContext& ctx, PixelSampler& sampler, double rasterX, d
 
     Vec3 wo = -ray.dir;
     Vec3 ng = hit.geometricNormal, ns = hit.shadingNormal;
-    if (dot(ng, wo) < 0) {
+    const bool front = dot(ng, wo) >= 0;
+    if (!front) {
       ng = -ng;
       ns = -ns;
     }
+    // Rays from here that leave above the geometric surface miss the object for certain.
+    const bool clearAbove = Geometry::leavesObject(hit, front);
     if (vertex == 0) {
       out.hit = true;
       out.normal = ctx.camera.toCameraSpace(ns);
@@ -219,8 +225,8 @@ void tracePath(const FrameContext& ctx, PixelSampler& sampler, double rasterX, d
             double w = powerHeuristic(ls->pdf, bsdfPdf);
             Rgb c = beta * f * env.radiance(*ls) * (wiLocal.z * w / ls->pdf);
             if (!isBlack(c) && isFinite(c)) {
-              ++out.rays;
-              if (!geometry.occluded({origin, wi})) {
+              out.rays += !clearAbove;
+              if (clearAbove || !geometry.occluded({origin, wi})) {
                 if (!layerParts.empty()) layerRatios(ctx, parts, lightRatio);
                 addLight(c, vertex, lightRatio);
               }
@@ -249,6 +255,7 @@ void tracePath(const FrameContext& ctx, PixelSampler& sampler, double rasterX, d
       beta = beta / q;
     }
     ray = {origin, wi};
+    leftObject = clearAbove;
   }
 }
 
@@ -596,6 +603,11 @@ Film Renderer::renderFrame(int frameIndex, const RenderSettings& settings) const
                    0,
                    false,
                    core::deriveSeed(settings.seed, fmt::format("renderer/frame/{}", frameIndex))};
+  // Skipping the rays that leave the object's convex hull pays once a frame traces many
+  // camera samples per triangle; small frames (exposure and planning probes) skip the set-up.
+  if (double(settings.width) * settings.height * firstSamples(settings) >=
+      32.0 * double(m_geometry->triangleCount()))
+    m_geometry->prepareClearSides();
   SurfaceParametrization surface(m_scene.shape, m_scene.pose);
   ctx.spatial = dynamic_cast<const materials::SpatialBsdf*>(m_scene.material.get());
   if (ctx.spatial) ctx.surface = &surface;

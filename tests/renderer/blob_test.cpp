@@ -262,3 +262,104 @@ TEST_CASE("packets of camera rays find what single rays find", "[renderer][blob]
     CHECK(exact > 0.99 * compared);
   }
 }
+
+TEST_CASE("clear sides: no vertex beyond a clear plane, and rays leaving one miss",
+          "[renderer][blob]") {
+  // The integrator does not trace shadow and continuation rays that leave a clear side
+  // (Geometry::leavesObject). clearSidesOf must agree with a brute-force look at every vertex,
+  // and such rays, traced all the same, must miss.
+  std::vector<Shape> shapes = {BlobShape{7, kMaxBumpiness, 6, 3}, BlobShape{3, 0.25, 3, 4},
+                               PlateShape{0.5, 2.0, 12}, PlateShape{0.0, 2.0, 8}};
+  for (const Shape& shape : shapes) {
+    const TriangleMesh mesh = buildShapeMesh(shape, {});
+    const double tolerance = 1e-6;
+    const std::vector<std::uint8_t> clear = clearSidesOf(mesh, tolerance);
+    REQUIRE(clear.size() == mesh.triangles.size());
+    int front = 0, back = 0;
+    for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+      const auto& tri = mesh.triangles[t];
+      const Vec3 p0(mesh.positions[tri[0]]);
+      const Vec3 n = normalize(
+          cross(Vec3(mesh.positions[tri[1]]) - p0, Vec3(mesh.positions[tri[2]]) - p0));
+      double highest = -1e300, lowest = 1e300;
+      for (const auto& v : mesh.positions) {
+        const double e = dot(n, Vec3(v) - p0);
+        highest = std::max(highest, e);
+        lowest = std::min(lowest, e);
+      }
+      // Clear means no vertex beyond the tolerance (and a little for float rounding); not
+      // clear means some vertex is beyond it.
+      if (clear[t] & 1) {
+        REQUIRE(highest <= 1.5 * tolerance);
+        ++front;
+      } else {
+        REQUIRE(highest > 0.5 * tolerance);
+      }
+      if (clear[t] & 2) {
+        REQUIRE(lowest >= -1.5 * tolerance);
+        ++back;
+      } else {
+        REQUIRE(lowest < -0.5 * tolerance);
+      }
+    }
+    if (std::holds_alternative<BlobShape>(shape)) {
+      // Most of a study blob lies on its convex hull (a bumpier one less), not all of it;
+      // seen from inside, nothing.
+      const bool bumpiest = std::get<BlobShape>(shape).bumpiness == kMaxBumpiness;
+      CHECK(front > (bumpiest ? 0.05 : 0.5) * double(mesh.triangles.size()));
+      CHECK(front < double(mesh.triangles.size()));
+      CHECK(back == 0);
+    } else if (std::get<PlateShape>(shape).curvature == 0) {
+      CHECK(front == int(mesh.triangles.size()));  // flat: both sides of every triangle
+      CHECK(back == int(mesh.triangles.size()));
+    } else {
+      CHECK(front + back == int(mesh.triangles.size()));  // curved: exactly one side
+    }
+    // Rays from random points of clear triangles into the clear side's half-space, as the
+    // integrator would send them, traced anyway.
+    Geometry geometry(shape, {});
+    geometry.prepareClearSides();
+    core::Pcg32 rng(3);
+    int traced = 0;
+    for (int i = 0; i < 20000; ++i) {
+      const std::size_t t = rng.nextBounded(std::uint32_t(mesh.triangles.size()));
+      if (!clear[t]) continue;
+      const auto& tri = mesh.triangles[t];
+      double a = rng.nextDouble(), b = rng.nextDouble();
+      if (a + b > 1) {
+        a = 1 - a;
+        b = 1 - b;
+      }
+      const Vec3 p0(mesh.positions[tri[0]]), p1(mesh.positions[tri[1]]),
+          p2(mesh.positions[tri[2]]);
+      Vec3 ng = normalize(cross(p1 - p0, p2 - p0));
+      if (!(clear[t] & 1)) ng = -ng;
+      const Vec3 origin = p0 * (1 - a - b) + p1 * a + p2 * b + ng * geometry.rayEpsilon();
+      Vec3 dir;
+      do {
+        dir = Vec3{2 * rng.nextDouble() - 1, 2 * rng.nextDouble() - 1, 2 * rng.nextDouble() - 1};
+      } while (length(dir) > 1 || length(dir) < 1e-3);
+      dir = normalize(dir);
+      if (dot(dir, ng) < 0) dir = -dir;
+      if (dot(dir, ng) == 0) continue;
+      SurfaceHit hit;
+      REQUIRE_FALSE(geometry.intersect({origin, dir}, hit));
+      ++traced;
+    }
+    CHECK(traced > 1000);
+    // Hits carry the flags once they are prepared, and none before.
+    Geometry unprepared(shape, {});
+    int flagged = 0, flaggedBefore = 0;
+    for (int i = 0; i < 400; ++i) {
+      const Ray down{Vec3{1.6 * rng.nextDouble() - 0.8, 1.6 * rng.nextDouble() - 0.8, 5},
+                     Vec3{0, 0, -1}};
+      SurfaceHit hit, before;
+      if (!geometry.intersect(down, hit)) continue;
+      REQUIRE(unprepared.intersect(down, before));
+      flagged += hit.clearSides != 0;
+      flaggedBefore += before.clearSides != 0;
+    }
+    CHECK(flagged > 10);
+    CHECK(flaggedBefore == 0);
+  }
+}

@@ -241,6 +241,28 @@ TEST_CASE("renders are byte-identical with 1 and 2 threads", "[renderer][render]
   CHECK_FALSE(same(one.rgb, other.rgb));
 }
 
+TEST_CASE("skipping the rays that leave through clear sides changes no pixel",
+          "[renderer][render][determinism]") {
+  // The integrator leaves untraced the shadow and continuation rays that leave a triangle of
+  // the object's convex hull (they would miss); a render with them traced is the same to the
+  // byte, with fewer rays counted. Small frames do not prepare the clear sides on their own.
+  Scene scene;
+  scene.shape = BlobShape{5, 0.25, 3, 5};
+  scene.material = hazyGloss(0.12, 0.5);
+  scene.lighting = EnvironmentMapLight{venicePath(), nullptr, 30, 1};
+  RenderSettings s = smallSettings(48, 8);
+  Renderer traced(scene), skipped(scene);
+  skipped.geometry().prepareClearSides();
+  Film a = traced.renderFrame(0, s), b = skipped.renderFrame(0, s);
+  REQUIRE(a.rgb.size() == b.rgb.size());
+  CHECK(std::memcmp(a.rgb.data(), b.rgb.data(), a.rgb.size() * sizeof(float)) == 0);
+  for (std::size_t k = 0; k < a.layers.size(); ++k)
+    CHECK(std::memcmp(a.layers[k].rgb.data(), b.layers[k].rgb.data(),
+                      a.layers[k].rgb.size() * sizeof(float)) == 0);
+  CHECK(b.stats.rays < a.stats.rays * 0.8);
+  CHECK(b.stats.samples == a.stats.samples);
+}
+
 TEST_CASE("cameras frame the unit sphere and write normals and depth",
           "[renderer][render][camera]") {
   Scene scene;
