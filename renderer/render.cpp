@@ -582,6 +582,15 @@ Renderer::Renderer(const Scene& scene) : m_scene(scene) {
       m_scene.lighting);
 }
 
+void Renderer::prepareFor(const RenderSettings& settings) const {
+  // Skipping the rays that leave the object's convex hull pays once a frame's first pass
+  // traces at least 32 camera samples per triangle; small frames (the set's exposure renders)
+  // do without the set-up.
+  if (double(settings.width) * settings.height * firstSamples(settings) >=
+      32.0 * double(m_geometry->triangleCount()))
+    m_geometry->prepareClearSides();
+}
+
 Film Renderer::renderFrame(int frameIndex, const RenderSettings& settings) const {
   validateSettings(settings);
   auto start = std::chrono::steady_clock::now();
@@ -603,11 +612,7 @@ Film Renderer::renderFrame(int frameIndex, const RenderSettings& settings) const
                    0,
                    false,
                    core::deriveSeed(settings.seed, fmt::format("renderer/frame/{}", frameIndex))};
-  // Skipping the rays that leave the object's convex hull pays once a frame traces many
-  // camera samples per triangle; small frames (exposure and planning probes) skip the set-up.
-  if (double(settings.width) * settings.height * firstSamples(settings) >=
-      32.0 * double(m_geometry->triangleCount()))
-    m_geometry->prepareClearSides();
+  prepareFor(settings);
   SurfaceParametrization surface(m_scene.shape, m_scene.pose);
   ctx.spatial = dynamic_cast<const materials::SpatialBsdf*>(m_scene.material.get());
   if (ctx.spatial) ctx.surface = &surface;

@@ -30,6 +30,11 @@ class Renderer {
 
   // Renders `frame` of the scene's animation (the scene's own `frame` is ignored here).
   Film renderFrame(int frame, const RenderSettings& settings) const;
+  // The once-per-scene set-up that frames of these settings use (renderFrame does it when
+  // needed): which rays leaving the object cannot come back (Geometry::prepareClearSides),
+  // worth its cost only when a frame traces many camera samples per triangle. A caller that
+  // times renders at a reduced size calls it with the full-size settings first.
+  void prepareFor(const RenderSettings& settings) const;
 
   const Scene& scene() const { return m_scene; }
   const Geometry& geometry() const { return *m_geometry; }

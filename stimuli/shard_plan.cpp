@@ -90,9 +90,12 @@ Probe probeRender(const p::StimulusParams& params, std::uint64_t seed, bool prev
   const auto t0 = clock::now();
   renderer::Scene scene = makeScene(params);
   renderer::Renderer renderer(scene);
-  const auto t1 = clock::now();
   renderer::RenderSettings rs = makeRenderSettings(
       params.render, makeDisplayTransform(params.tonemap, exposure), seed, preview);
+  // The set-up a full-size frame does belongs to the scene's time, and the small probe frame
+  // must then trace the way full-size frames do.
+  renderer.prepareFor(rs);
+  const auto t1 = clock::now();
   rs.height = std::max(8, kProbeSize * rs.height / std::max(1, rs.width));
   rs.width = kProbeSize;
   rs.threads = 1;
