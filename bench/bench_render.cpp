@@ -11,7 +11,7 @@
 //     converged reference reaches 1 % of the mean object radiance.
 //  4. The whole hazy-gloss study set as shipped (protocols/hazy-gloss-rating.yaml: 25 stimuli x
 //     48 frames at 512^2, its camera, exposure and noise target): measured per-frame time on a
-//     few frames, extrapolated to 1200 frames.
+//     few frames, extrapolated to the set (1200 frames, 625 distinct poses rendered).
 // Timings on a shared virtual machine vary by up to 2x between identical runs; each rate is a
 // median over repetitions, and both renderers run in this one process's lifetime.
 //
