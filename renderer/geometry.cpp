@@ -4,10 +4,11 @@
 #include "renderer/mesh_io.hpp"
 #include "renderer/primitives.hpp"
 
-#include <algorithm>
-#include <cmath>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
 #include <limits>
 
 namespace apparatus::renderer {
@@ -111,8 +112,9 @@ std::vector<std::uint8_t> clearSidesOf(const TriangleMesh& mesh, double toleranc
   for (std::size_t node = 1; node < 2 * leaves; ++node)
     if (boxLo[node].x <= boxHi[node].x)
       box[node] = {(boxLo[node] + boxHi[node]) * 0.5, (boxHi[node] - boxLo[node]) * 0.5};
-  // The leaves' distances are computed in float, relative to the triangle's first corner:
-  // off by less than 4e-7 of the extent, well inside the tolerance's margin to rayEpsilon.
+  // The leaves' distances are computed in float, relative to the triangle's first corner: off
+  // by at most about 1.5e-6 of the object's size, so a vertex judged on or behind the plane is
+  // at most about 2.5e-6 in front of it, far inside the offset rays start at (2e-5).
   const auto ftol = float(tolerance);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, mesh.triangles.size(), 1024),
                     [&](const tbb::blocked_range<std::size_t>& range) {

@@ -34,9 +34,11 @@ class Geometry {
 
   bool intersect(const Ray& ray, SurfaceHit& hit) const;
   // The closest hits of up to kPacketRays rays at once: found[i] and hits[i] are what
-  // intersect(rays[i], ...) gives, to the bit; rays with active[i] false are skipped (found
-  // false). A camera's rays through one pixel share nearly all of their traversal, and Embree's
-  // packet kernels trace them several times faster than one at a time.
+  // intersect(rays[i], ...) gives, except that Embree's packet kernel may round the hit's
+  // coordinates of a rare ray differently in the last bit; rays with active[i] false are
+  // skipped (found false). A camera's rays through one pixel share nearly all of their
+  // traversal, and Embree's packet kernel traces them several times faster than one at a time.
+  // The result for a ray depends only on the ray, so a render stays independent of threads.
   static constexpr int kPacketRays = 16;
   void intersectPacket(std::span<const Ray> rays, const bool* active, SurfaceHit* hits,
                        bool* found) const;

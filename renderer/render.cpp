@@ -358,8 +358,9 @@ enum PixelFlags : std::uint8_t { kRadianceVaries = 1, kCoverageVaries = 2 };
 
 // Pixel (x, y)'s samples from index acc.n up to `target`, in packets of camera rays: the
 // filter offsets of a packet's samples are drawn and its camera rays traced together, then each
-// sample's path continues where its stream left off, so the numbers and hits, and therefore
-// the pixel, are those of tracing the samples one after another.
+// sample's path continues where its stream left off, so every sample draws the numbers it
+// would draw alone (and finds the same hits, but for the last bit of rare ones: see
+// Geometry::intersectPacket).
 void samplePixel(const FrameContext& ctx, PixelSampler& sampler, int x, int y,
                  PixelAccumulator& acc, std::uint32_t target, std::uint64_t& rays) {
   constexpr int kPacket = Geometry::kPacketRays;
