@@ -36,6 +36,12 @@ std::shared_ptr<const materials::Bsdf> hazyGloss(double alphaW = 0.2, double rat
   return std::make_shared<materials::HazyGloss>(p);
 }
 
+// Two buffers hold the same bytes.
+template <typename T>
+bool same(const std::vector<T>& a, const std::vector<T>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
+}
+
 RenderSettings smallSettings(int size, int spp) {
   RenderSettings s;
   s.width = s.height = size;
@@ -221,9 +227,6 @@ TEST_CASE("renders are byte-identical with 1 and 2 threads", "[renderer][render]
   Film one = render(scene, s);
   s.threads = 2;
   Film two = render(scene, s);
-  auto same = [](const auto& a, const auto& b) {
-    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(a[0])) == 0;
-  };
   CHECK(same(one.rgb, two.rgb));
   CHECK(same(one.alpha, two.alpha));
   CHECK(same(one.variance, two.variance));
@@ -254,11 +257,13 @@ TEST_CASE("skipping the rays that leave through clear sides changes no pixel",
   Renderer traced(scene), skipped(scene);
   skipped.geometry().prepareClearSides();
   Film a = traced.renderFrame(0, s), b = skipped.renderFrame(0, s);
-  REQUIRE(a.rgb.size() == b.rgb.size());
-  CHECK(std::memcmp(a.rgb.data(), b.rgb.data(), a.rgb.size() * sizeof(float)) == 0);
-  for (std::size_t k = 0; k < a.layers.size(); ++k)
-    CHECK(std::memcmp(a.layers[k].rgb.data(), b.layers[k].rgb.data(),
-                      a.layers[k].rgb.size() * sizeof(float)) == 0);
+  CHECK(same(a.rgb, b.rgb));
+  CHECK(same(a.alpha, b.alpha));
+  CHECK(same(a.variance, b.variance));
+  CHECK(same(a.normal, b.normal));
+  CHECK(same(a.depth, b.depth));
+  REQUIRE(a.layers.size() == b.layers.size());
+  for (std::size_t k = 0; k < a.layers.size(); ++k) CHECK(same(a.layers[k].rgb, b.layers[k].rgb));
   CHECK(b.stats.rays < a.stats.rays * 0.8);
   CHECK(b.stats.samples == a.stats.samples);
 }
