@@ -42,6 +42,19 @@ bool same(const std::vector<T>& a, const std::vector<T>& b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
 }
 
+// Every image of two films holds the same bytes: radiance, alpha, variance, spp, normals, depth
+// and every layer.
+void checkSameImages(const Film& a, const Film& b) {
+  CHECK(same(a.rgb, b.rgb));
+  CHECK(same(a.alpha, b.alpha));
+  CHECK(same(a.variance, b.variance));
+  CHECK(same(a.spp, b.spp));
+  CHECK(same(a.normal, b.normal));
+  CHECK(same(a.depth, b.depth));
+  REQUIRE(a.layers.size() == b.layers.size());
+  for (std::size_t k = 0; k < a.layers.size(); ++k) CHECK(same(a.layers[k].rgb, b.layers[k].rgb));
+}
+
 RenderSettings smallSettings(int size, int spp) {
   RenderSettings s;
   s.width = s.height = size;
@@ -227,15 +240,7 @@ TEST_CASE("renders are byte-identical with 1 and 2 threads", "[renderer][render]
   Film one = render(scene, s);
   s.threads = 2;
   Film two = render(scene, s);
-  CHECK(same(one.rgb, two.rgb));
-  CHECK(same(one.alpha, two.alpha));
-  CHECK(same(one.variance, two.variance));
-  CHECK(same(one.spp, two.spp));
-  CHECK(same(one.normal, two.normal));
-  CHECK(same(one.depth, two.depth));
-  REQUIRE(one.layers.size() == two.layers.size());
-  for (std::size_t k = 0; k < one.layers.size(); ++k)
-    CHECK(same(one.layers[k].rgb, two.layers[k].rgb));
+  checkSameImages(one, two);
   CHECK(one.stats.rays == two.stats.rays);
   CHECK(one.stats.sppMax > one.stats.sppMin);  // the adaptive path was exercised
   // A different seed gives different noise.
@@ -257,13 +262,7 @@ TEST_CASE("skipping the rays that leave through clear sides changes no pixel",
   Renderer traced(scene), skipped(scene);
   skipped.geometry().prepareClearSides();
   Film a = traced.renderFrame(0, s), b = skipped.renderFrame(0, s);
-  CHECK(same(a.rgb, b.rgb));
-  CHECK(same(a.alpha, b.alpha));
-  CHECK(same(a.variance, b.variance));
-  CHECK(same(a.normal, b.normal));
-  CHECK(same(a.depth, b.depth));
-  REQUIRE(a.layers.size() == b.layers.size());
-  for (std::size_t k = 0; k < a.layers.size(); ++k) CHECK(same(a.layers[k].rgb, b.layers[k].rgb));
+  checkSameImages(a, b);
   CHECK(b.stats.rays < a.stats.rays * 0.8);
   CHECK(b.stats.samples == a.stats.samples);
 }
