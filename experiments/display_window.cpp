@@ -231,8 +231,14 @@ class WindowDisplay final : public Display {
   }
   static void onMouseButton(GLFWwindow* window, int button, int action, int mods) {
     WindowDisplay& d = self(window);
-    double x = 0, y = 0;
-    glfwGetCursorPos(window, &x, &y);
+    // The press or release happened where the last motion event left the pointer. Asking GLFW
+    // (XQueryPointer on X11) gives where the pointer is now, which is elsewhere when the events
+    // are read late (a slow frame): a drag would end where the hand went next.
+    if (!d.m_cursorKnown) {
+      glfwGetCursorPos(window, &d.m_cursorX, &d.m_cursorY);
+      d.m_cursorKnown = true;
+    }
+    const double x = d.m_cursorX, y = d.m_cursorY;
     InputEvent e;
     e.type = action == GLFW_PRESS ? InputType::MouseDown : InputType::MouseUp;
     e.button = button;
@@ -243,6 +249,9 @@ class WindowDisplay final : public Display {
   }
   static void onCursor(GLFWwindow* window, double x, double y) {
     WindowDisplay& d = self(window);
+    d.m_cursorX = x;
+    d.m_cursorY = y;
+    d.m_cursorKnown = true;
     d.push(InputEvent::mouseMove(x * d.m_scaleX, y * d.m_scaleY));
   }
   static void onScroll(GLFWwindow* window, double dx, double dy) {
@@ -269,6 +278,10 @@ class WindowDisplay final : public Display {
   GLFWwindow* m_window = nullptr;
   double m_scaleX = 1;
   double m_scaleY = 1;
+  // The pointer as the motion events so far place it, in window coordinates.
+  double m_cursorX = 0;
+  double m_cursorY = 0;
+  bool m_cursorKnown = false;
   std::vector<InputEvent> m_events;
 };
 

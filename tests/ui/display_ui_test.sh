@@ -17,6 +17,8 @@ xvfb_pid=""
 app_pid=""
 cleanup() {
   local rc=$?
+  # CONT first: a stopped session (the late-read drag below) would hold the TERM back.
+  [ -n "$app_pid" ] && kill -CONT "$app_pid" 2>/dev/null || true
   [ -n "$app_pid" ] && kill "$app_pid" 2>/dev/null || true
   [ -n "$xvfb_pid" ] && kill "$xvfb_pid" 2>/dev/null || true
   [ -n "$xvfb_pid" ] && wait "$xvfb_pid" 2>/dev/null || true
@@ -88,8 +90,16 @@ case "$mode" in
     wait_for rating 0
     click next                 # disabled until both scales are touched: must do nothing
     drag scale:glossy 0.2 0.7
-    click scale:hazy 0.3
-    sleep 0.2
+    click scale:hazy 0.5
+    # A drag the window reads late, as after a slow frame: the window is stopped while the
+    # hand drags the second scale and moves on over the first. The press and the release must
+    # count where they happened, not where the pointer is once the window reads them.
+    kill -STOP "$app_pid"
+    drag scale:hazy 0.1 0.3
+    read -r x y < <(point scale:glossy 0.95 0.5)
+    xdotool mousemove "$x" "$y" sleep 0.1
+    kill -CONT "$app_pid"
+    sleep 0.3
     click next
     # Trial 1 from the keyboard alone: Enter first (not answered yet), arrows, Tab, Enter.
     wait_for rating 1
@@ -131,6 +141,7 @@ case "$mode" in
     expect_near /trials/0/ratings/0/value 0.7 0.01
     expect_eq /trials/0/ratings/0/changes 1
     expect_near /trials/0/ratings/1/value 0.3 0.01
+    expect_eq /trials/0/ratings/1/changes 2
     expect_near /trials/1/ratings/0/value 0.53 0.0001
     expect_eq /trials/1/ratings/0/changes 3
     expect_near /trials/1/ratings/1/value 0.4 0.0001
