@@ -26,6 +26,8 @@ namespace apparatus::materials {
 using core::Rgb;
 using core::Vec3;
 
+struct WardLobes;
+
 struct BsdfSample {
   Vec3 wi;        // sampled direction toward the light, local frame
   Rgb value;      // f(wo, wi), 1/sr, without the cosine
@@ -42,6 +44,11 @@ class Bsdf {
   // model samples a mixture.
   virtual std::optional<BsdfSample> sample(const Vec3& wo, double u1, double u2,
                                            double uLobe) const = 0;
+
+  // The model as isotropic Ward lobes under one Fresnel factor (materials/ward_lobes.hpp), for
+  // a renderer that integrates the lobes against distant light one by one; null for a model
+  // that is not of that form. The description must give exactly eval() and the layer parts.
+  virtual const WardLobes* wardLobes() const { return nullptr; }
 
   // Names of the layer sets this model can split into (e.g. {"narrow","wide"} and
   // {"central","halo"} for hazy gloss); each set's values sum to eval(). The default is none.

@@ -49,6 +49,13 @@ HazyGloss::HazyGloss(const HazyGlossParams& params)
           ? std::max(1e-3, core::luminance(params.diffuse.x, params.diffuse.y, params.diffuse.z))
           : 0.0);
   m_sampler.normalize();
+  m_lobes.variant = params.variant;
+  m_lobes.ior = params.ior;
+  m_lobes.alpha = {params.alphaN, params.alphaW, m_halo.alphaC};
+  m_lobes.k = {params.kN, params.kW, m_halo.kC};
+  m_lobes.beauty = {1, 1, 0};
+  // layerSets(): narrow, wide; central, halo (halo = narrow + wide - central).
+  m_lobes.layers = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {1, 1, -1}};
 }
 
 Rgb HazyGloss::fresnel(double cosThetaD) const {

@@ -27,6 +27,7 @@
 #include "materials/halo.hpp"
 #include "materials/ward.hpp"
 #include "materials/ward_mixture.hpp"
+#include "materials/ward_lobes.hpp"
 #include "materials/ward_mixture_bsdf.hpp"
 
 namespace apparatus::materials {
@@ -55,6 +56,9 @@ class HazyGloss final : public WardMixtureBsdf<HazyGloss> {
   std::vector<std::vector<std::string>> layerSets() const override;
   void evalLayerSet(int set, const Vec3& wo, const Vec3& wi, std::span<Rgb> out) const override;
 
+  // Narrow, wide and central lobe; null with a diffuse term.
+  const WardLobes* wardLobes() const override { return m_hasDiffuse ? nullptr : &m_lobes; }
+
   const HazyGlossParams& params() const { return m_params; }
   const HaloDecomposition& decomposition() const { return m_halo; }
   // The specular compound ρ_narrow + ρ_wide without Fresnel (1/sr), for plots and correlates.
@@ -72,6 +76,7 @@ class HazyGloss final : public WardMixtureBsdf<HazyGloss> {
 
   HazyGlossParams m_params;
   HaloDecomposition m_halo;
+  WardLobes m_lobes;
   bool m_hasDiffuse = false;
   bool m_greyIor = true;
 };

@@ -58,6 +58,8 @@ class EnvironmentLight {
   };
   std::optional<DirectionSample> sampleDirection(double u1, double u2) const;
   Rgb radiance(const DirectionSample& s) const { return lookup(s.u, s.v); }
+  // The interpolated radiance at map coordinates (u, v).
+  Rgb radianceAt(double u, double v) const { return lookup(u, v); }
   double pdf(const Vec3& dir) const;
   // eval and pdf together (one direction-to-texture conversion).
   Rgb evalWithPdf(const Vec3& dir, double& pdf) const;

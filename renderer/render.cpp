@@ -63,6 +63,11 @@ struct FrameContext {
   const SurfaceParametrization* surface = nullptr;
   int layerSetSizes[kMaxLayers] = {};  // the size of every layer set
   int layerSetCount = 0;
+  // The first bounce's control variate (renderer/probe_reflection.hpp), or null.
+  const ProbeReflection* probe = nullptr;
+  // The weight of each of its lobes (reflectance included) in the beauty image and each layer.
+  double probeBeauty[ProbeReflection::kMaxLobes] = {};
+  double probeLayers[kMaxLayers][ProbeReflection::kMaxLobes] = {};
 };
 
 // The result of one camera sample.
@@ -75,6 +80,20 @@ struct PathSample {
   std::array<Rgb, kMaxLayers> layers{};
   std::uint32_t rays = 0;
 };
+
+// Adds scale times the control variate's per-lobe values (c_l or their integrals) to the
+// beauty image and the layers.
+void addProbeTerm(const FrameContext& ctx, const Rgb* perLobe, double scale, PathSample& out) {
+  const int lobes = ctx.probe->lobeCount();
+  Rgb beauty;
+  for (int l = 0; l < lobes; ++l) beauty += perLobe[l] * ctx.probeBeauty[l];
+  out.radiance += beauty * scale;
+  for (int q = 0; q < ctx.layerCount; ++q) {
+    Rgb layer;
+    for (int l = 0; l < lobes; ++l) layer += perLobe[l] * ctx.probeLayers[q][l];
+    out.layers[q] += layer * scale;
+  }
+}
 
 // Turns the parts of every layer set at one pair (Bsdf::evalLayerSets) into ratios:
 // out[k] = part_k / sum of its set, per channel.
@@ -210,6 +229,17 @@ void tracePath(const FrameContext& ctx, PixelSampler& sampler, double rasterX, d
         wantLayers && vertex == 0 ? std::span<Rgb>(parts, std::size_t(ctx.layerCount))
                                   : std::span<Rgb>();
 
+    // The first bounce's control variate: its integral now, its estimate from the light and
+    // the BSDF sample below (renderer/probe_reflection.hpp).
+    const ProbeReflection* probe = vertex == 0 ? ctx.probe : nullptr;
+    ProbeReflection::Corners corners;
+    Rgb probeValues[ProbeReflection::kMaxLobes];
+    if (probe && !probe->cornersFacing(ctx.toMap * ns, corners)) probe = nullptr;
+    if (probe) {
+      probe->expectation(corners, probeValues);
+      addProbeTerm(ctx, probeValues, 1.0, out);
+    }
+
     // Light sampling.
     double lu1, lu2;
     sampler.next2D(lu1, lu2);
@@ -218,12 +248,16 @@ void tracePath(const FrameContext& ctx, PixelSampler& sampler, double rasterX, d
       if (auto ls = env.sampleDirection(lu1, lu2)) {
         Vec3 wi = ctx.fromMap * ls->dir;
         Vec3 wiLocal = frame.toLocal(wi);
+        double bsdfPdf = 0;
+        Rgb radiance;
+        bool haveRadiance = false;
         if (dot(wi, ng) > 0 && wiLocal.z > 0) {
-          double bsdfPdf = 0;
           Rgb f = bsdf.evalWithPdfAndLayers(woLocal, wiLocal, bsdfPdf, setSizes, layerParts);
           if (!isBlack(f)) {
             double w = powerHeuristic(ls->pdf, bsdfPdf);
-            Rgb c = beta * f * env.radiance(*ls) * (wiLocal.z * w / ls->pdf);
+            radiance = env.radiance(*ls);
+            haveRadiance = true;
+            Rgb c = beta * f * radiance * (wiLocal.z * w / ls->pdf);
             if (!isBlack(c) && isFinite(c)) {
               out.rays += !clearAbove;
               if (clearAbove || !geometry.occluded({origin, wi})) {
@@ -232,6 +266,13 @@ void tracePath(const FrameContext& ctx, PixelSampler& sampler, double rasterX, d
               }
             }
           }
+        } else if (probe && wiLocal.z > 0) {
+          bsdfPdf = bsdf.pdf(woLocal, wiLocal);  // the BSDF sample can draw this direction
+        }
+        if (probe) {
+          if (!haveRadiance) radiance = env.radiance(*ls);
+          probe->integrand(corners, ls->dir, radiance, probeValues);
+          addProbeTerm(ctx, probeValues, -powerHeuristic(ls->pdf, bsdfPdf) / ls->pdf, out);
         }
       }
     }
@@ -243,6 +284,13 @@ void tracePath(const FrameContext& ctx, PixelSampler& sampler, double rasterX, d
     auto bs = bsdf.sampleWithLayers(woLocal, bu1, bu2, lobeU, setSizes, layerParts);
     if (!bs || !(bs->pdf > 0) || bs->wi.z <= 0) return;
     Vec3 wi = frame.toWorld(bs->wi);
+    if (probe) {
+      Vec3 m = ctx.toMap * wi;
+      double lightPdf = 0;
+      Rgb radiance = env.evalWithPdf(m, lightPdf);
+      probe->integrand(corners, m, radiance, probeValues);
+      addProbeTerm(ctx, probeValues, -powerHeuristic(bs->pdf, lightPdf) / bs->pdf, out);
+    }
     if (dot(wi, ng) <= 0) return;  // would leave through the geometric surface
     Rgb weight = bs->value * (bs->wi.z / bs->pdf);
     if (!isFinite(weight) || isBlack(weight)) return;
@@ -583,7 +631,31 @@ Renderer::Renderer(const Scene& scene) : m_scene(scene) {
       m_scene.lighting);
 }
 
+bool Renderer::usesProbeTable(const RenderSettings& settings) const {
+  if (settings.probeTable == ProbeTable::Off) return false;
+  if (!m_scene.material->wardLobes() || m_scene.camera.projection != Projection::Orthographic ||
+      !m_environment->canSample() ||
+      dynamic_cast<const materials::SpatialBsdf*>(m_scene.material.get()))
+    return false;
+  if (settings.probeTable == ProbeTable::On) return true;
+  return double(settings.width) * settings.height * firstSamples(settings) >= double(1 << 21);
+}
+
+const ProbeReflection* Renderer::probeTable(const RenderSettings& settings) const {
+  if (!usesProbeTable(settings)) return nullptr;
+  std::lock_guard lock(*m_probeTableMutex);
+  if (!m_probeTable) {
+    // The view direction in the probe's frame is the same for every frame: the object turns,
+    // the camera and the probe stay.
+    CameraModel camera(m_scene.camera, settings.width, settings.height);
+    Vec3 wo = rotationY(m_environmentRotationDeg).transposed() * (-camera.forward());
+    m_probeTable = std::make_unique<ProbeReflection>(*m_environment, wo, *m_scene.material->wardLobes());
+  }
+  return m_probeTable.get();
+}
+
 void Renderer::prepareFor(const RenderSettings& settings) const {
+  probeTable(settings);
   // Skipping the rays that leave the object's convex hull pays once a frame's first pass
   // traces at least 32 camera samples per triangle; small frames (the set's exposure renders)
   // do without the set-up.
@@ -640,6 +712,17 @@ Film Renderer::renderFrame(int frameIndex, const RenderSettings& settings) const
       ctx.backgroundLayer = true;
       film.layers.push_back({"background", std::vector<float>(3 * pixels)});
     }
+  }
+
+  ctx.probe = probeTable(settings);
+  if (ctx.probe) {
+    const materials::WardLobes& lobes = ctx.probe->lobes();
+    for (int l = 0; l < ctx.probe->lobeCount(); ++l) {
+      ctx.probeBeauty[l] = lobes.beauty[std::size_t(l)] * lobes.k[std::size_t(l)];
+      for (int q = 0; q < ctx.layerCount; ++q)
+        ctx.probeLayers[q][l] = lobes.layers[std::size_t(q)][std::size_t(l)] * lobes.k[std::size_t(l)];
+    }
+    APPARATUS_CHECK(ctx.layerCount == 0 || lobes.layers.size() == std::size_t(ctx.layerCount));
   }
 
   // Two passes over tiles: first every pixel takes its first samples; then each pixel that

@@ -15,10 +15,12 @@
 #include "renderer/environment.hpp"
 #include "renderer/film.hpp"
 #include "renderer/geometry.hpp"
+#include "renderer/probe_reflection.hpp"
 #include "renderer/render_settings.hpp"
 #include "renderer/scene.hpp"
 
 #include <memory>
+#include <mutex>
 
 namespace apparatus::renderer {
 
@@ -32,9 +34,17 @@ class Renderer {
   Film renderFrame(int frame, const RenderSettings& settings) const;
   // The once-per-scene set-up that frames of these settings use (renderFrame does it when
   // needed): which rays leaving the object cannot come back (Geometry::prepareClearSides),
-  // worth its cost only when a frame traces many camera samples per triangle. A caller that
-  // times renders at a reduced size calls it with the full-size settings first.
+  // worth its cost only when a frame traces many camera samples per triangle; and the
+  // probe's reflection table when the settings use it (usesProbeTable). A caller that times
+  // renders at a reduced size calls it with the full-size settings first.
   void prepareFor(const RenderSettings& settings) const;
+  // Whether frames of these settings use the probe reflection table: the material is made of
+  // Ward lobes (Bsdf::wardLobes), the camera orthographic, the probe not black, and
+  // settings.probeTable On, or Auto with at least 2^21 camera samples in the first pass (a
+  // 512 x 512 frame of 16 spp; the table takes a few CPU seconds, shared by all frames).
+  bool usesProbeTable(const RenderSettings& settings) const;
+  // The table, built on first use; null when usesProbeTable(settings) is false.
+  const ProbeReflection* probeTable(const RenderSettings& settings) const;
 
   const Scene& scene() const { return m_scene; }
   const Geometry& geometry() const { return *m_geometry; }
@@ -45,6 +55,8 @@ class Renderer {
   std::unique_ptr<Geometry> m_geometry;
   std::unique_ptr<EnvironmentLight> m_environment;
   double m_environmentRotationDeg = 0;
+  mutable std::unique_ptr<ProbeReflection> m_probeTable;
+  std::unique_ptr<std::mutex> m_probeTableMutex = std::make_unique<std::mutex>();  // movable
 };
 
 // Renders scene.frame.

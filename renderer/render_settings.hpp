@@ -25,6 +25,11 @@ struct RenderOutputs {
   bool layers = true;    // per-lobe layers when the material has layer sets
 };
 
+// Whether the first bounce of an orthographic view of a Ward-lobe material uses the tabulated
+// reflection of the probe as a control variate (renderer/probe_reflection.hpp): Auto does when
+// the frame is large enough for the table's set-up to pay (Renderer::usesProbeTable).
+enum class ProbeTable { Auto, On, Off };
+
 struct RenderSettings {
   int width = 512;
   int height = 512;
@@ -39,6 +44,8 @@ struct RenderSettings {
 
   int maxDepth = 8;       // scattering events along a path
   int rouletteDepth = 3;  // Russian roulette from this scattering event on
+
+  ProbeTable probeTable = ProbeTable::Auto;
 
   Background background = Background::Transparent;
   RenderOutputs outputs;

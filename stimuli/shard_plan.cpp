@@ -95,6 +95,7 @@ Probe probeRender(const p::StimulusParams& params, std::uint64_t seed, bool prev
   // The set-up a full-size frame does belongs to the scene's time, and the small probe frame
   // must then trace the way full-size frames do.
   renderer.prepareFor(rs);
+  rs.probeTable = renderer.usesProbeTable(rs) ? renderer::ProbeTable::On : renderer::ProbeTable::Off;
   const auto t1 = clock::now();
   rs.height = std::max(8, kProbeSize * rs.height / std::max(1, rs.width));
   rs.width = kProbeSize;

@@ -494,3 +494,84 @@ TEST_CASE("Embree errors become core::Error with Embree's message", "[renderer][
   }
   CHECK_THROWS_AS(EmbreeDevice("threads=abc"), core::Error);
 }
+
+TEST_CASE("the probe reflection table changes the noise of a render, not its mean",
+          "[renderer][render][probe-table]") {
+  // The same orthographic hazy-gloss blob, with and without the first bounce's control
+  // variate, at a fixed sample count: per pixel the two agree within their estimated noise,
+  // and the one with the table is far less noisy where the object is.
+  Scene scene;
+  scene.shape = BlobShape{3, 0.25, 3, 5};
+  scene.material = hazyGloss(0.2, 1.0 / 6);
+  scene.lighting = EnvironmentMapLight{venicePath(), nullptr, 0, 1};
+  scene.camera.framing = 1.2;
+  RenderSettings s = smallSettings(40, 256);
+  s.probeTable = ProbeTable::Off;
+  Renderer renderer(scene);
+  REQUIRE_FALSE(renderer.usesProbeTable(s));
+  Film plain = renderer.renderFrame(0, s);
+  s.probeTable = ProbeTable::On;
+  REQUIRE(renderer.usesProbeTable(s));
+  Film table = renderer.renderFrame(0, s);
+  s.probeTable = ProbeTable::Auto;
+  CHECK_FALSE(renderer.usesProbeTable(s));  // 40 x 40 x 256 samples: too few for the set-up
+
+  double zSq = 0, sumPlain = 0, sumTable = 0, varPlain = 0, varTable = 0;
+  int object = 0, far = 0;
+  for (std::size_t p = 0; p < plain.alpha.size(); ++p) {
+    if (plain.alpha[p] < 1 || table.alpha[p] < 1) continue;
+    ++object;
+    for (int c = 0; c < 3; ++c) {
+      const std::size_t i = 3 * p + std::size_t(c);
+      const double d = double(plain.rgb[i]) - table.rgb[i];
+      const double v = double(plain.variance[i]) + table.variance[i];
+      zSq += v > 0 ? d * d / v : 0;
+      far += v > 0 && d * d > 25 * v;
+      sumPlain += plain.rgb[i];
+      sumTable += table.rgb[i];
+      varPlain += plain.variance[i];
+      varTable += table.variance[i];
+    }
+  }
+  REQUIRE(object > 500);
+  const double meanZSq = zSq / (3.0 * object);
+  INFO("object pixels " << object << ", mean z^2 " << meanZSq << ", |z| > 5 in " << far
+                        << ", radiance " << sumPlain << " vs " << sumTable << ", variance "
+                        << varPlain << " vs " << varTable);
+  CHECK(meanZSq > 0.5);
+  CHECK(meanZSq < 2.0);
+  CHECK(far < 3 * object / 1000 + 2);
+  CHECK(sumTable == Approx(sumPlain).epsilon(3e-3));
+  CHECK(varTable < 0.2 * varPlain);
+}
+
+TEST_CASE("with the probe table, layers still sum to the beauty image and threads do not matter",
+          "[renderer][render][probe-table][layers][determinism]") {
+  Scene scene;
+  scene.shape = BlobShape{2, 0.3, 3, 5};
+  scene.material = hazyGloss(0.1417, 0.5);
+  scene.lighting = EnvironmentMapLight{venicePath(), nullptr, 30, 1};
+  scene.animation = RockAnimation{20, 48};
+  RenderSettings s = smallSettings(32, 16);
+  s.probeTable = ProbeTable::On;
+  s.background = Background::Environment;
+  s.threads = 1;
+  Renderer renderer(scene);
+  Film one = renderer.renderFrame(5, s);
+  s.threads = 2;
+  Film two = renderer.renderFrame(5, s);
+  checkSameImages(one, two);
+  const FilmLayer* background = one.layer("background");
+  REQUIRE(background);
+  REQUIRE(one.layerSets.size() == 2);
+  for (const auto& set : one.layerSets)
+    for (std::size_t i = 0; i < one.rgb.size(); ++i) {
+      double sum = background->rgb[i];
+      for (const auto& name : set) sum += one.layer(name)->rgb[i];
+      REQUIRE(sum == Approx(one.rgb[i]).epsilon(1e-5).margin(1e-6));
+    }
+  // A table built for another frame of the same view serves this one: the camera and the
+  // probe stay while the object turns.
+  Film again = Renderer(scene).renderFrame(5, s);
+  checkSameImages(one, again);
+}

@@ -1,0 +1,337 @@
+#include "renderer/probe_reflection.hpp"
+
+#include "core/color.hpp"
+#include "core/error.hpp"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <bit>
+#include <cstdint>
+#include <cmath>
+
+namespace apparatus::renderer {
+namespace {
+
+// The lobes are cut where tan²θh/α² exceeds this (e^−12 ≈ 6e-6 of the peak). The cut lobe is
+// what the table integrates and what the integrand subtracts, so the cut costs no accuracy:
+// the real estimate carries the tails on its own, as it carries all light without the table.
+constexpr double kCut = 12;
+// A lobe of roughness α is integrated over cells no wider than this fraction of its spread in
+// ω, √2 α: the midpoint rule's error then stays near 1e-4 of the lobe's value (measured in
+// tests/renderer/probe_reflection_test.cpp).
+constexpr double kCellFraction = 0.15;
+// Node spacing, as a fraction of the narrowest lobe's spread in n, α/√2.
+constexpr double kNodeFraction = 0.25;
+constexpr int kFresnelSteps = 4096;
+
+// e^(−x) for 0 <= x <= kCut, to about 2e-6 relative: 2^(−x log2 e) split into an integer
+// power of two (written into the exponent bits) and a polynomial for the rest. Cheaper than
+// std::exp (the renderer calls it up to 24 times per camera sample); the table and the
+// integrand both use it, so its error adds no difference between the two.
+double expCut(double x) {
+  const double y = x * 1.4426950408889634;  // log2 e
+  const double k = std::floor(y);
+  const double f = (y - k) * -0.6931471805599453;  // in (−ln 2, 0]
+  // e^f by its Taylor series to f^7 (|f| < 0.7: remainder below 2e-6 relative).
+  double p = 1.0 / 5040;
+  p = p * f + 1.0 / 720;
+  p = p * f + 1.0 / 120;
+  p = p * f + 1.0 / 24;
+  p = p * f + 1.0 / 6;
+  p = p * f + 0.5;
+  p = p * f + 1;
+  p = p * f + 1;
+  const auto bits = std::uint64_t(1023 - std::int64_t(k)) << 52;  // 2^−k, k <= 37
+  return p * std::bit_cast<double>(bits);
+}
+
+}  // namespace
+
+ProbeReflection::ProbeReflection(const EnvironmentLight& env, const Vec3& wo,
+                                 const materials::WardLobes& lobes)
+    : m_lobes(lobes), m_wo(normalize(wo)), m_lobeCount(int(lobes.alpha.size())) {
+  APPARATUS_CHECK(m_lobeCount >= 1 && m_lobeCount <= kMaxLobes);
+  APPARATUS_CHECK_EQ(lobes.k.size(), lobes.alpha.size());
+  double alphaMin = lobes.alpha[0];
+  for (int l = 0; l < m_lobeCount; ++l) {
+    APPARATUS_CHECK_GT(lobes.alpha[std::size_t(l)], 0.0);
+    m_inv2[l] = 1.0 / (lobes.alpha[std::size_t(l)] * lobes.alpha[std::size_t(l)]);
+    alphaMin = std::min(alphaMin, lobes.alpha[std::size_t(l)]);
+  }
+  core::orthonormalBasis(m_wo, m_s, m_t);
+
+  m_fresnel.resize(kFresnelSteps + 1);
+  for (int i = 0; i <= kFresnelSteps; ++i) m_fresnel[std::size_t(i)] = lobes.fresnel(double(i) / kFresnelSteps);
+
+  // The hemisphere of normals facing wo on a square grid: the octahedral map of the upper
+  // hemisphere, turned by 45 degrees so that the diamond |p| + |q| <= 1 fills the square.
+  // Neighbouring nodes are 1.4/(R − 1) to 2/(R − 1) radians apart.
+  const double spacing = kNodeFraction * alphaMin / std::sqrt(2.0);
+  m_resolution = std::clamp(int(std::ceil(1.8 / spacing)) + 1, 33, 513);
+  const int r = m_resolution;
+  m_normals.resize(std::size_t(r) * r);
+  for (int j = 0; j < r; ++j)
+    for (int i = 0; i < r; ++i) {
+      double a = -1 + 2.0 * i / (r - 1), b = -1 + 2.0 * j / (r - 1);
+      double p = 0.5 * (a + b), q = 0.5 * (a - b);
+      double z = std::max(0.0, 1 - std::abs(p) - std::abs(q));
+      m_normals[std::size_t(j) * r + i] = normalize(m_s * p + m_t * q + m_wo * z);
+    }
+
+  buildLevels(env);
+  int levels[kMaxLobes];
+  for (int l = 0; l < m_lobeCount; ++l) levels[l] = levelFor(lobes.alpha[std::size_t(l)]);
+  for (int l = 0; l < m_lobeCount; ++l) prepareLevel(levels[l]);
+  m_table.assign(std::size_t(r) * r * m_lobeCount, Rgb{});
+  tbb::parallel_for(tbb::blocked_range<int>(0, r * r, 64), [&](const tbb::blocked_range<int>& range) {
+    for (int node = range.begin(); node != range.end(); ++node)
+      integrate(m_normals[std::size_t(node)], levels, &m_table[std::size_t(node) * m_lobeCount]);
+  });
+}
+
+void ProbeReflection::buildLevels(const EnvironmentLight& env) {
+  // Level 0: cells of half a probe pixel, so that each lies within one patch of the bilinear
+  // interpolation (patches run between pixel centres) and the midpoint rule integrates the
+  // radiance over it exactly but for the sin θ of the solid angle.
+  Level base;
+  base.width = 2 * env.width();
+  base.height = 2 * env.height();
+  base.cells.resize(std::size_t(base.width) * base.height);
+  const double du = 2 * core::kPi / base.width;
+  for (int y = 0; y < base.height; ++y) {
+    const double v = (y + 0.5) / base.height;
+    const double omega =
+        du * (std::cos(core::kPi * y / base.height) - std::cos(core::kPi * (y + 1) / base.height));
+    for (int x = 0; x < base.width; ++x) {
+      const double u = (x + 0.5) / base.width;
+      Cell& c = base.cells[std::size_t(y) * base.width + x];
+      c.dir = EnvironmentLight::uvToDirection(u, v);
+      c.energy = env.radianceAt(u, v) * omega;
+    }
+  }
+  m_levels.clear();
+  m_levels.push_back(std::move(base));
+  // Coarser levels merge 2 x 2 cells: their energies add, the direction is the
+  // luminance-weighted mean of the four (the solid-angle-weighted one where all are black).
+  while (m_levels.back().height > 8) {
+    const Level& fine = m_levels.back();
+    Level coarse;
+    coarse.width = (fine.width + 1) / 2;
+    coarse.height = (fine.height + 1) / 2;
+    coarse.cells.resize(std::size_t(coarse.width) * coarse.height);
+    for (int y = 0; y < coarse.height; ++y)
+      for (int x = 0; x < coarse.width; ++x) {
+        Vec3 weighted, plain;
+        Rgb energy;
+        for (int dy = 0; dy < 2; ++dy)
+          for (int dx = 0; dx < 2; ++dx) {
+            int fx = 2 * x + dx, fy = 2 * y + dy;
+            if (fx >= fine.width || fy >= fine.height) continue;
+            const Cell& f = fine.cells[std::size_t(fy) * fine.width + fx];
+            energy += f.energy;
+            weighted += f.dir * core::luminance(f.energy.x, f.energy.y, f.energy.z);
+            plain += f.dir;
+          }
+        Cell& c = coarse.cells[std::size_t(y) * coarse.width + x];
+        c.energy = energy;
+        c.dir = normalize(length(weighted) > 0 ? weighted : plain);
+      }
+    m_levels.push_back(std::move(coarse));
+  }
+}
+
+void ProbeReflection::prepareLevel(int levelIndex) const {
+  // What depends on a cell alone (its half vector with wo, the Fresnel factor times its
+  // energy).
+  m_prepared.resize(m_levels.size());
+  auto& prepared = m_prepared[std::size_t(levelIndex)];
+  if (!prepared.empty()) return;
+  const Level& level = m_levels[std::size_t(levelIndex)];
+  prepared.resize(level.cells.size());
+  for (std::size_t i = 0; i < level.cells.size(); ++i) {
+    const Cell& c = level.cells[i];
+    Prepared& p = prepared[i];
+    p.dir = c.dir;
+    const Vec3 hs = m_wo + c.dir;
+    const double len = length(hs);
+    p.lit = len > 0 && !(c.energy.x == 0 && c.energy.y == 0 && c.energy.z == 0);
+    if (!p.lit) continue;
+    p.h = hs / len;
+    const double cd = std::max(0.0, dot(p.h, c.dir));
+    p.cosThetaD2 = cd * cd;
+    p.fresnelEnergy = fresnel(cd) * c.energy;
+  }
+}
+
+int ProbeReflection::levelFor(double alpha) const {
+  const double widest = kCellFraction * std::sqrt(2.0) * alpha;
+  int level = 0;
+  while (level + 1 < int(m_levels.size()) &&
+         core::kPi / m_levels[std::size_t(level) + 1].height <= widest)
+    ++level;
+  return level;
+}
+
+void ProbeReflection::lobeValues(const Vec3& n, const Vec3& omega, const Vec3& h,
+                                 double cosThetaD, double* out) const {
+  const double co = dot(n, m_wo), ci = dot(n, omega), ch = dot(n, h);
+  if (!(co > 0 && ci > 0 && ch > 0)) {
+    for (int l = 0; l < m_lobeCount; ++l) out[l] = 0;
+    return;
+  }
+  const double ch2 = ch * ch;
+  const double tan2 = std::max(0.0, 1 - ch2) / ch2;
+  const double factor =
+      m_lobes.variant == materials::WardVariant::Original
+          ? std::sqrt(ci) * (1 / (4 * core::kPi * std::sqrt(co)))
+          : ci / (4 * core::kPi * cosThetaD * cosThetaD * ch2 * ch2);
+  for (int l = 0; l < m_lobeCount; ++l) {
+    const double x = tan2 * m_inv2[l];
+    out[l] = x < kCut ? m_inv2[l] * expCut(x) * factor : 0.0;
+  }
+}
+
+Rgb ProbeReflection::fresnel(double cosThetaD) const {
+  const double x = std::clamp(cosThetaD, 0.0, 1.0) * kFresnelSteps;
+  const int i = std::min(kFresnelSteps - 1, int(x));
+  const double t = x - i;
+  return m_fresnel[std::size_t(i)] * (1 - t) + m_fresnel[std::size_t(i) + 1] * t;
+}
+
+void ProbeReflection::integrate(const Vec3& n, const int* lobeLevels, Rgb* out) const {
+  for (int l = 0; l < m_lobeCount; ++l) out[l] = Rgb{};
+  const double co = dot(n, m_wo);
+  if (!(co > 0)) return;
+  const Vec3 mirror = n * (2 * co) - m_wo;
+  const double thetaR = std::acos(std::clamp(mirror.y, -1.0, 1.0));
+  double uR, vR;
+  EnvironmentLight::directionToUv(mirror, uR, vR);
+  const bool original = m_lobes.variant == materials::WardVariant::Original;
+  const double viewFactor = 1 / (4 * core::kPi * std::sqrt(co));
+  // Lobes sharing a level are integrated in one sweep over that level's cells.
+  for (int l = 0; l < m_lobeCount; ++l) {
+    bool first = true;
+    for (int m = 0; m < l; ++m) first = first && lobeLevels[m] != lobeLevels[l];
+    if (!first) continue;
+    const Level& level = m_levels[std::size_t(lobeLevels[l])];
+    const std::vector<Prepared>& prepared = m_prepared[std::size_t(lobeLevels[l])];
+    // The widest lobe of this level bounds the sweep: a cut lobe lies within
+    // 2 atan(√kCut α) of the mirror direction (reflection about a half vector θh from n
+    // turns the mirror direction by at most 2 θh).
+    double alphaMax = 0;
+    int members[kMaxLobes], memberCount = 0;
+    for (int m = 0; m < m_lobeCount; ++m)
+      if (lobeLevels[m] == lobeLevels[l]) {
+        members[memberCount++] = m;
+        alphaMax = std::max(alphaMax, m_lobes.alpha[std::size_t(m)]);
+      }
+    const double inv2Min = 1 / (alphaMax * alphaMax);
+    const double cell = core::kPi / level.height;
+    const double radius =
+        std::min(core::kPi, 2 * std::atan(std::sqrt(kCut) * alphaMax) + 2 * cell);
+    const double cosRadius = std::cos(radius);
+    int y0 = std::max(0, int(std::floor((thetaR - radius) / core::kPi * level.height)));
+    int y1 = std::min(level.height - 1,
+                      int(std::floor((thetaR + radius) / core::kPi * level.height)));
+    int x0 = 0, x1 = level.width - 1;
+    if (thetaR - radius > 0 && thetaR + radius < core::kPi) {
+      double halfWidth = std::asin(std::min(1.0, std::sin(radius) / std::sin(thetaR))) /
+                             (2 * core::kPi) + 1.5 / level.width;
+      if (halfWidth < 0.5) {
+        x0 = int(std::floor((uR - halfWidth) * level.width));
+        x1 = int(std::floor((uR + halfWidth) * level.width));
+      }
+    }
+    Rgb sum[kMaxLobes];
+    for (int y = y0; y <= y1; ++y)
+      for (int xi = x0; xi <= x1; ++xi) {
+        const int x = ((xi % level.width) + level.width) % level.width;
+        const Prepared& c = prepared[std::size_t(y) * level.width + x];
+        if (!c.lit || dot(c.dir, mirror) < cosRadius) continue;
+        // lobeValues, with what depends on the cell alone computed once per cell.
+        const double ci = dot(n, c.dir), ch = dot(n, c.h);
+        if (!(ci > 0 && ch > 0)) continue;
+        const double ch2 = ch * ch;
+        const double tan2 = std::max(0.0, 1 - ch2) / ch2;
+        if (!(tan2 * inv2Min < kCut)) continue;
+        const double factor = original ? std::sqrt(ci) * viewFactor
+                                       : ci / (4 * core::kPi * c.cosThetaD2 * ch2 * ch2);
+        for (int k = 0; k < memberCount; ++k) {
+          const int m = members[k];
+          const double xm = tan2 * m_inv2[m];
+          if (xm < kCut) sum[m] += c.fresnelEnergy * (m_inv2[m] * expCut(xm) * factor);
+        }
+      }
+    for (int k = 0; k < memberCount; ++k) out[members[k]] = sum[members[k]];
+  }
+}
+
+void ProbeReflection::integrateAt(const Vec3& n, int level, Rgb* out) const {
+  int levels[kMaxLobes];
+  for (int l = 0; l < m_lobeCount; ++l)
+    levels[l] = level < 0 ? levelFor(m_lobes.alpha[std::size_t(l)]) : level;
+  for (int l = 0; l < m_lobeCount; ++l) prepareLevel(levels[l]);
+  integrate(normalize(n), levels, out);
+}
+
+ProbeReflection::Corners ProbeReflection::corners(const Vec3& n) const {
+  const double x = dot(n, m_s), y = dot(n, m_t), z = std::max(0.0, dot(n, m_wo));
+  const double d = std::abs(x) + std::abs(y) + z;
+  const double p = d > 0 ? x / d : 0, q = d > 0 ? y / d : 0;
+  const int r = m_resolution;
+  const double gx = std::clamp(0.5 * (p + q + 1) * (r - 1), 0.0, double(r - 1));
+  const double gy = std::clamp(0.5 * (p - q + 1) * (r - 1), 0.0, double(r - 1));
+  const int i = std::min(r - 2, int(gx)), j = std::min(r - 2, int(gy));
+  const double fx = gx - i, fy = gy - j;
+  Corners c;
+  c.node[0] = j * r + i;
+  c.node[1] = j * r + i + 1;
+  c.node[2] = (j + 1) * r + i;
+  c.node[3] = (j + 1) * r + i + 1;
+  c.weight[0] = (1 - fx) * (1 - fy);
+  c.weight[1] = fx * (1 - fy);
+  c.weight[2] = (1 - fx) * fy;
+  c.weight[3] = fx * fy;
+  return c;
+}
+
+bool ProbeReflection::cornersFacing(const Vec3& n, Corners& out) const {
+  if (dot(n, m_wo) < kMinCosView) return false;
+  out = corners(n);
+  for (int k = 0; k < 4; ++k)
+    if (dot(m_normals[std::size_t(out.node[k])], m_wo) < kMinCosView) return false;
+  return true;
+}
+
+void ProbeReflection::expectation(const Corners& c, Rgb* out) const {
+  for (int l = 0; l < m_lobeCount; ++l) {
+    Rgb sum;
+    for (int k = 0; k < 4; ++k) sum += table(l, c.node[k]) * c.weight[k];
+    out[l] = sum;
+  }
+}
+
+void ProbeReflection::integrand(const Corners& c, const Vec3& omega, const Rgb& radiance,
+                                Rgb* out) const {
+  Vec3 hs = m_wo + omega;
+  const double len = length(hs);
+  if (!(len > 0)) {
+    for (int l = 0; l < m_lobeCount; ++l) out[l] = Rgb{};
+    return;
+  }
+  const Vec3 h = hs / len;
+  const double cd = std::max(0.0, dot(h, omega));
+  double sum[kMaxLobes] = {};
+  double values[kMaxLobes];
+  for (int k = 0; k < 4; ++k) {
+    if (c.weight[k] == 0) continue;
+    lobeValues(m_normals[std::size_t(c.node[k])], omega, h, cd, values);
+    for (int l = 0; l < m_lobeCount; ++l) sum[l] += c.weight[k] * values[l];
+  }
+  const Rgb fl = fresnel(cd) * radiance;
+  for (int l = 0; l < m_lobeCount; ++l) out[l] = fl * sum[l];
+}
+
+}  // namespace apparatus::renderer

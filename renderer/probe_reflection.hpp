@@ -1,0 +1,110 @@
+// The light probe's unoccluded reflection by each Ward lobe of a material, tabulated over
+// surface normals for one view direction: the control variate of the first bounce of an
+// orthographic view (docs/renderer.md, "The first bounce's control variate").
+//
+// For the view direction wo and a lobe l of a materials::WardLobes model (unit reflectance),
+//   T_l(n) = ∫ F(ĥ·ω) ρ_l(wo, ω; n) (n·ω)⁺ L(ω) dω
+// is what the lobe reflects toward wo from a surface with normal n that nothing shadows. The
+// table holds T_l at the nodes n_j of a grid over the hemisphere of normals facing wo. The
+// renderer never interpolates T itself: at a normal n it uses the integrand
+//   c_l(n; ω) = Σ_j w_j(n) F(ĥ·ω) ρ_l(wo, ω; n_j) (n_j·ω)⁺ L(ω)
+// (w_j: bilinear weights of the four nodes around n), whose integral is exactly
+// Σ_j w_j(n) T_l(n_j) whatever the weights, adds that integral and subtracts its MIS estimate
+// from the same light and BSDF samples that estimate the real first bounce. Where nothing
+// shadows the point the two estimates nearly cancel; where something does, the difference is
+// the light it takes away. The estimate stays unbiased for any node spacing; the only error is
+// the quadrature of T at the nodes (see the .cpp and the tests).
+//
+// The lobes are cut where e^(−tan²θh/α²) < e^−12 in both the table and c_l, so the cut adds
+// no difference between the two. Directions and normals are in the probe's (map) frame.
+#pragma once
+
+#include "materials/ward_lobes.hpp"
+#include "renderer/environment.hpp"
+
+#include <array>
+#include <vector>
+
+namespace apparatus::renderer {
+
+class ProbeReflection {
+ public:
+  static constexpr int kMaxLobes = 4;
+
+  // wo: unit view direction (toward the viewer) in the map frame. lobes.alpha.size() must be in
+  // 1..kMaxLobes. Builds the table with all threads of the calling arena (a few CPU seconds
+  // for the set's materials at the shipped probes' 512 x 256).
+  ProbeReflection(const EnvironmentLight& env, const Vec3& wo, const materials::WardLobes& lobes);
+
+  int lobeCount() const { return m_lobeCount; }
+  int resolution() const { return m_resolution; }
+  const Vec3& viewDirection() const { return m_wo; }
+  const materials::WardLobes& lobes() const { return m_lobes; }
+
+  // The four nodes around normal n (unit, map frame) and their bilinear weights.
+  struct Corners {
+    int node[4];
+    double weight[4];
+  };
+  Corners corners(const Vec3& n) const;
+  // The same, or false where a node is within kMinCosView of facing away from the viewer: the
+  // original Ward lobe grows as 1/√(n·wo) toward grazing views, and the difference between a
+  // grazing node's lobe and the surface's own would add variance instead of removing it.
+  static constexpr double kMinCosView = 0.1;
+  bool cornersFacing(const Vec3& n, Corners& out) const;
+  Vec3 nodeNormal(int node) const { return m_normals[std::size_t(node)]; }
+  int nodeCount() const { return m_resolution * m_resolution; }
+
+  // T_l(n_j) for unit reflectance.
+  const Rgb& table(int lobe, int node) const {
+    return m_table[std::size_t(node) * m_lobeCount + lobe];
+  }
+  // Σ_j w_j T_l(n_j) of every lobe: the integral of c_l(n; ·).
+  void expectation(const Corners& c, Rgb* out) const;
+  // c_l(n; ω) of every lobe, given L(ω) (ω unit, map frame).
+  void integrand(const Corners& c, const Vec3& omega, const Rgb& radiance, Rgb* out) const;
+
+  // ρ_l(wo, ω; n)(n·ω)⁺ of every lobe for unit reflectance, as the table integrates it (cut as
+  // above); h is the half vector of wo and ω.
+  void lobeValues(const Vec3& n, const Vec3& omega, const Vec3& h, double cosThetaD,
+                  double* out) const;
+  // F(cosθd), linearly interpolated in a table of 4097 values (within 1e-6 of the exact term).
+  Rgb fresnel(double cosThetaD) const;
+
+  // The table's quadrature at one normal, over the cells of `level` (0 finest; -1: each lobe's
+  // own level, as the table). For tests; not thread-safe.
+  void integrateAt(const Vec3& n, int level, Rgb* out) const;
+
+ private:
+  struct Cell {
+    Vec3 dir;  // luminance-weighted centroid
+    Rgb energy;  // ∫ L dω over the cell
+  };
+  struct Level {
+    int width = 0, height = 0;
+    std::vector<Cell> cells;
+  };
+  struct Prepared {
+    Vec3 dir, h;
+    double cosThetaD2 = 0;
+    Rgb fresnelEnergy;
+    bool lit = false;
+  };
+  void buildLevels(const EnvironmentLight& env);
+  int levelFor(double alpha) const;
+  void prepareLevel(int level) const;  // not thread-safe: the constructor and integrateAt
+  void integrate(const Vec3& n, const int* lobeLevels, Rgb* out) const;
+
+  materials::WardLobes m_lobes;
+  Vec3 m_wo, m_s, m_t;  // the grid's frame: wo is its pole
+  int m_lobeCount = 0;
+  int m_resolution = 0;
+  double m_inv2[kMaxLobes] = {};
+  std::vector<Vec3> m_normals;
+  std::vector<Rgb> m_table;
+  std::vector<Rgb> m_fresnel;
+  std::vector<Level> m_levels;  // the probe's cells, level 0 finest
+  mutable std::vector<std::vector<Prepared>> m_prepared;  // per level, empty until used
+};
+
+}  // namespace apparatus::renderer

@@ -1,0 +1,161 @@
+// The probe reflection table (renderer/probe_reflection.hpp): its quadrature against Monte
+// Carlo integration of the material's own lobes, its cells against the finest ones, and the
+// identity that makes the control variate unbiased for any node spacing.
+#include "renderer/probe_reflection.hpp"
+
+#include "core/rng.hpp"
+#include "materials/hazy_gloss.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+using namespace apparatus;
+using namespace apparatus::renderer;
+using core::Rgb;
+using core::Vec3;
+
+namespace {
+
+EnvironmentLight venice() {
+  return EnvironmentLight::load(std::string(APPARATUS_SOURCE_DIR) + "/assets/envmaps/venice.exr", 1);
+}
+
+materials::HazyGloss hazyGloss(double alphaW, double ratioN) {
+  materials::HazyGlossParams p;
+  p.alphaN = 0.0396;
+  p.alphaW = alphaW;
+  p.kN = 0.95 * ratioN;
+  p.kW = 0.95 * (1 - ratioN);
+  return materials::HazyGloss(p);
+}
+
+double lum(const Rgb& c) {
+  return 0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z;
+}
+
+// ∫ F ρ_l(wo, ω; n) (n·ω) L(ω) dω for unit reflectance by drawing half vectors from the lobe
+// (materials/ward.hpp), independent of the table's code: mean and standard error of the
+// luminance.
+std::pair<double, double> monteCarlo(const EnvironmentLight& env, const materials::WardLobes& lobes,
+                                     int lobe, const Vec3& n, const Vec3& wo, int samples) {
+  Vec3 s, t;
+  core::orthonormalBasis(n, s, t);
+  auto local = [&](const Vec3& v) { return Vec3{dot(v, s), dot(v, t), dot(v, n)}; };
+  const Vec3 woL = local(wo);
+  const double alpha = lobes.alpha[std::size_t(lobe)];
+  core::Pcg32 rng(7, 11);
+  double sum = 0, sumSq = 0;
+  for (int i = 0; i < samples; ++i) {
+    Vec3 h = materials::sampleWardHalfVector(rng.nextDouble(), rng.nextDouble(), alpha, alpha);
+    double value = 0;
+    if (auto wiL = materials::reflectAbout(woL, h)) {
+      auto g = materials::wardGeometry(woL, *wiL, lobes.variant);
+      if (g) {
+        const double f = materials::wardIsotropicValue(*g, 1.0, alpha);
+        const double pdf = materials::wardIsotropicPdf(*g, alpha);
+        const Vec3 wi = s * wiL->x + t * wiL->y + n * wiL->z;
+        if (pdf > 0) value = lum(lobes.fresnel(g->cosThetaD) * env.eval(wi)) * f * wiL->z / pdf;
+      }
+    }
+    sum += value;
+    sumSq += value * value;
+  }
+  const double mean = sum / samples;
+  return {mean, std::sqrt(std::max(0.0, sumSq / samples - mean * mean) / samples)};
+}
+
+}  // namespace
+
+TEST_CASE("the probe reflection table integrates each lobe as Monte Carlo does",
+          "[renderer][probe-table]") {
+  const EnvironmentLight env = venice();
+  const materials::HazyGloss material = hazyGloss(0.2, 1.0 / 6);
+  const materials::WardLobes& lobes = *material.wardLobes();
+  REQUIRE(lobes.alpha.size() == 3);
+  const Vec3 wo{0, 0, 1};
+  ProbeReflection table(env, wo, lobes);
+  core::Pcg32 rng(3, 5);
+  int checked = 0;
+  for (int i = 0; i < 6; ++i) {
+    // Normals between straight at the viewer and 70 degrees from it.
+    const double theta = 1.22 * std::sqrt(rng.nextDouble()), phi = 2 * core::kPi * rng.nextDouble();
+    const Vec3 n{std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), std::cos(theta)};
+    Rgb values[ProbeReflection::kMaxLobes];
+    table.integrateAt(n, -1, values);
+    for (int l = 0; l < 3; ++l) {
+      auto [mean, error] = monteCarlo(env, lobes, l, n, wo, 400000);
+      INFO("normal " << n.x << " " << n.y << " " << n.z << ", lobe " << l << ": table "
+                     << lum(values[l]) << ", Monte Carlo " << mean << " +- " << error);
+      REQUIRE(error < 0.02 * mean);
+      CHECK(std::abs(lum(values[l]) - mean) < 4 * error + 1e-3 * mean);
+      ++checked;
+    }
+  }
+  CHECK(checked == 18);
+}
+
+TEST_CASE("the table's cells integrate as the finest cells of the probe do",
+          "[renderer][probe-table]") {
+  const EnvironmentLight env = venice();
+  const materials::HazyGloss material = hazyGloss(0.0833, 5.0 / 6);
+  ProbeReflection table(env, normalize(Vec3{0.2, 0.1, 1}), *material.wardLobes());
+  core::Pcg32 rng(9, 1);
+  double worst = 0, worstLobe[3] = {0, 0, 0};
+  for (int i = 0; i < 40; ++i) {
+    const double theta = 1.3 * std::sqrt(rng.nextDouble()), phi = 2 * core::kPi * rng.nextDouble();
+    Vec3 local{std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), std::cos(theta)};
+    Vec3 s, t;
+    core::orthonormalBasis(table.viewDirection(), s, t);
+    const Vec3 n = s * local.x + t * local.y + table.viewDirection() * local.z;
+    Rgb coarse[ProbeReflection::kMaxLobes], fine[ProbeReflection::kMaxLobes];
+    table.integrateAt(n, -1, coarse);
+    table.integrateAt(n, 0, fine);
+    for (int l = 0; l < 3; ++l)
+      if (lum(fine[l]) > 0) {
+        const double d = std::abs(lum(coarse[l]) / lum(fine[l]) - 1);
+        worst = std::max(worst, d);
+        worstLobe[l] = std::max(worstLobe[l], d);
+      }
+  }
+  INFO("largest relative difference " << worst << " (narrow " << worstLobe[0] << ", wide "
+                                      << worstLobe[1] << ", central " << worstLobe[2] << ")");
+  CHECK(worst < 1.5e-3);
+  CHECK(worst > 0);  // the levels differ: the comparison compares something
+}
+
+TEST_CASE("the control variate's integrand integrates to the table's interpolation",
+          "[renderer][probe-table]") {
+  // ∫ c_l(n; ω) dω = Σ_j w_j T_l(n_j) for a normal between nodes: the identity the renderer's
+  // unbiasedness rests on, checked with the table's own cells at the finest level against a
+  // quadrature of the integrand over the same cells.
+  const EnvironmentLight env = venice();
+  const materials::HazyGloss material = hazyGloss(0.1417, 0.5);
+  ProbeReflection table(env, Vec3{0, 0, 1}, *material.wardLobes());
+  const Vec3 n = normalize(Vec3{0.31, -0.22, 0.9});
+  ProbeReflection::Corners c;
+  REQUIRE(table.cornersFacing(n, c));
+  double weights = 0;
+  for (double w : c.weight) weights += w;
+  CHECK(weights == Approx(1));
+  for (double w : c.weight) CHECK(w < 0.999);  // n lies between nodes
+  Rgb expected[ProbeReflection::kMaxLobes];
+  table.expectation(c, expected);
+  // Quadrature of c_l over a fine grid of the sphere with the probe's bilinear radiance.
+  const int w = 2 * env.width(), h = 2 * env.height();
+  double sum[3] = {0, 0, 0};
+  for (int y = 0; y < h; ++y) {
+    const double omega = (2 * core::kPi / w) *
+                         (std::cos(core::kPi * y / h) - std::cos(core::kPi * (y + 1) / h));
+    for (int x = 0; x < w; ++x) {
+      const double u = (x + 0.5) / w, v = (y + 0.5) / h;
+      Rgb values[ProbeReflection::kMaxLobes];
+      table.integrand(c, EnvironmentLight::uvToDirection(u, v), env.radianceAt(u, v), values);
+      for (int l = 0; l < 3; ++l) sum[l] += lum(values[l]) * omega;
+    }
+  }
+  for (int l = 0; l < 3; ++l) {
+    INFO("lobe " << l);
+    CHECK(sum[l] == Approx(lum(expected[l])).epsilon(3e-3));
+  }
+}
