@@ -50,7 +50,7 @@ double expCut(double x) {
 }  // namespace
 
 ProbeReflection::ProbeReflection(const EnvironmentLight& env, const Vec3& wo,
-                                 const materials::WardLobes& lobes)
+                                 const materials::WardLobes& lobes, bool keepCells)
     : m_lobes(lobes), m_wo(normalize(wo)), m_lobeCount(int(lobes.alpha.size())) {
   APPARATUS_CHECK(m_lobeCount >= 1 && m_lobeCount <= kMaxLobes);
   APPARATUS_CHECK_EQ(lobes.k.size(), lobes.alpha.size());
@@ -89,6 +89,22 @@ ProbeReflection::ProbeReflection(const EnvironmentLight& env, const Vec3& wo,
     for (int node = range.begin(); node != range.end(); ++node)
       integrate(m_normals[std::size_t(node)], levels, &m_table[std::size_t(node) * m_lobeCount]);
   });
+  if (!keepCells) {
+    m_levels = {};
+    m_prepared = {};
+  }
+}
+
+std::uint64_t ProbeReflection::buildBytes(std::uint64_t width, std::uint64_t height) {
+  // Level 0 has 4 cells a texel, the coarser levels a third of that together; the finest
+  // level's per-cell values are the largest share.
+  const std::uint64_t cells = 4 * width * height;
+  return cells * sizeof(Cell) * 4 / 3 + cells * sizeof(Prepared);
+}
+
+std::uint64_t ProbeReflection::bytes() const {
+  return m_table.size() * sizeof(Rgb) + m_normals.size() * sizeof(Vec3) +
+         m_fresnel.size() * sizeof(Rgb);
 }
 
 void ProbeReflection::buildLevels(const EnvironmentLight& env) {
@@ -269,6 +285,7 @@ void ProbeReflection::integrate(const Vec3& n, const int* lobeLevels, Rgb* out) 
 }
 
 void ProbeReflection::integrateAt(const Vec3& n, int level, Rgb* out) const {
+  APPARATUS_CHECK(!m_levels.empty());  // built with keepCells
   int levels[kMaxLobes];
   for (int l = 0; l < m_lobeCount; ++l)
     levels[l] = level < 0 ? levelFor(m_lobes.alpha[std::size_t(l)]) : level;

@@ -23,6 +23,7 @@
 #include "renderer/environment.hpp"
 
 #include <array>
+#include <cstdint>
 #include <vector>
 
 namespace apparatus::renderer {
@@ -34,7 +35,15 @@ class ProbeReflection {
   // wo: unit view direction (toward the viewer) in the map frame. lobes.alpha.size() must be in
   // 1..kMaxLobes. Builds the table with all threads of the calling arena (a few CPU seconds
   // for the set's materials at the shipped probes' 512 x 256).
-  ProbeReflection(const EnvironmentLight& env, const Vec3& wo, const materials::WardLobes& lobes);
+  // keepCells keeps the probe's cells for integrateAt (tests); otherwise they are freed once
+  // the table is built (they take about buildBytes at their peak).
+  ProbeReflection(const EnvironmentLight& env, const Vec3& wo, const materials::WardLobes& lobes,
+                  bool keepCells = false);
+  // The memory the build holds at its peak, for a probe of width x height texels: the cells
+  // of every level and the per-cell values of the finest.
+  static std::uint64_t buildBytes(std::uint64_t width, std::uint64_t height);
+  // The memory the table keeps.
+  std::uint64_t bytes() const;
 
   int lobeCount() const { return m_lobeCount; }
   int resolution() const { return m_resolution; }

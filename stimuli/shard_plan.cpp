@@ -223,8 +223,12 @@ ShardPlan planShards(const p::Protocol& protocol, const ShardPlanOptions& option
       e.pixels += c->pixels * std::uint64_t(c->poses);
       e.sampleBudget += c->samples * std::uint64_t(c->poses);
       const std::uint64_t perPixel = c->channels * 4;
+      // The probe reflection table's build (renderer/probe_reflection.hpp) is counted as if it
+      // overlapped the frames: generous, since it ends before the first frame.
+      const std::uint64_t table =
+          c->probeTexels > 0 ? renderer::ProbeReflection::buildBytes(c->probeTexels, 1) : 0;
       const std::uint64_t held = std::uint64_t(c->poses) * c->pixels * perPixel +
-                                 c->pixels * perPixel * 3 + c->geometryBytes;
+                                 c->pixels * perPixel * 3 + c->geometryBytes + table;
       largestRender = std::max(largestRender, held);
     }
     const int concurrent = std::min<int>(options.jobs, std::max<int>(1, int(costs.size())));

@@ -74,7 +74,7 @@ TEST_CASE("the probe reflection table integrates each lobe as Monte Carlo does",
   const materials::WardLobes& lobes = *material.wardLobes();
   REQUIRE(lobes.alpha.size() == 3);
   const Vec3 wo{0, 0, 1};
-  ProbeReflection table(env, wo, lobes);
+  ProbeReflection table(env, wo, lobes, /*keepCells=*/true);
   core::Pcg32 rng(3, 5);
   int checked = 0;
   for (int i = 0; i < 6; ++i) {
@@ -99,7 +99,7 @@ TEST_CASE("the table's cells integrate as the finest cells of the probe do",
           "[renderer][probe-table]") {
   const EnvironmentLight env = venice();
   const materials::HazyGloss material = hazyGloss(0.0833, 5.0 / 6);
-  ProbeReflection table(env, normalize(Vec3{0.2, 0.1, 1}), *material.wardLobes());
+  ProbeReflection table(env, normalize(Vec3{0.2, 0.1, 1}), *material.wardLobes(), true);
   core::Pcg32 rng(9, 1);
   double worst = 0, worstLobe[3] = {0, 0, 0};
   for (int i = 0; i < 40; ++i) {
