@@ -470,7 +470,30 @@ void studySet(const Options& o) {
                                {0.2, 5.0 / 6, 40},
                                {0.0833, 1.0 / 6, 20}};
   frames.resize(std::min<std::size_t>(frames.size(), std::size_t(o.studyFrames)));
-  double total = 0, totalCpu = 0, totalSetup = 0, totalSetupCpu = 0;
+  // The set-up of every stimulus, as a generation run does it once per stimulus: the scene
+  // (mesh, BVH, probe), the clear sides and the probe reflection tables, which stimuli with the
+  // same lobes share (renderer/probe_reflection.hpp); from an empty table cache.
+  ProbeReflection::clearCache();
+  double setupCpu = 0, setupWall = 0;
+  {
+    double c0 = cpuNow(), t0 = now();
+    for (const auto& spec : specs) {
+      renderer::Scene scene = stimuli::makeScene(spec.stimulus);
+      renderer::RenderSettings s = stimuli::makeRenderSettings(
+          spec.stimulus.render,
+          stimuli::makeDisplayTransform(spec.stimulus.tonemap, exposure.exposure), spec.seed, false);
+      s.threads = o.threads;
+      Renderer r(scene);
+      r.prepareFor(s);
+    }
+    setupCpu = cpuNow() - c0;
+    setupWall = now() - t0;
+  }
+  fmt::print(
+      "   set-up of all {} stimuli (scene, BVH, clear sides, probe tables; {} distinct tables):"
+      " {:.1f} s ({:.1f} CPU-s)\n",
+      specs.size(), ProbeReflection::cachedTables(), setupWall, setupCpu);
+  double total = 0, totalCpu = 0;
   for (const Frame& f : frames) {
     const protocols::StimulusSpec* spec = nullptr;
     for (const auto& s : specs)
@@ -487,13 +510,7 @@ void studySet(const Options& o) {
         spec->seed, false);
     s.threads = o.threads;
     Renderer r(scene);
-    // The once-per-stimulus set-up (the clear sides, the probe reflection table), shared by
-    // the stimulus's 25 renders, timed apart from the frame.
-    double c0 = cpuNow(), t0 = now();
-    r.prepareFor(s);
-    double setupCpu = cpuNow() - c0, setup = now() - t0;
-    totalSetup += setup;
-    totalSetupCpu += setupCpu;
+    r.prepareFor(s);  // the set-up, timed above for every stimulus
     double c1 = cpuNow();
     Film film = r.renderFrame(f.frame, s);
     double cpu = cpuNow() - c1;
@@ -502,10 +519,10 @@ void studySet(const Options& o) {
     double object = 0;
     for (float a : film.alpha) object += a > 0;
     fmt::print(
-        "   alpha_w {:.4f} k_n/k {:.3f} frame {:2}: set-up {:.1f} s ({:.1f} CPU-s), frame {:6.1f} s"
-        " ({:6.1f} CPU-s), spp mean {:6.1f} max {:4}, {:.0f} % of pixels converged, noise mean"
-        " {:.2f} max {:.2f}, object on {:.0f} % of pixels\n",
-        f.alphaW, f.ratioN, f.frame, setup, setupCpu, film.stats.seconds, cpu, film.stats.sppMean,
+        "   alpha_w {:.4f} k_n/k {:.3f} frame {:2}: {:6.1f} s ({:6.1f} CPU-s), spp mean {:6.1f}"
+        " max {:4}, {:.0f} % of pixels converged, noise mean {:.2f} max {:.2f}, object on {:.0f} %"
+        " of pixels\n",
+        f.alphaW, f.ratioN, f.frame, film.stats.seconds, cpu, film.stats.sppMean,
         film.stats.sppMax,
         100 * film.stats.convergedFraction, film.stats.noiseMean, film.stats.noiseMax,
         100 * object / double(film.alpha.size()));
@@ -514,21 +531,17 @@ void studySet(const Options& o) {
   const int poses = stimuli::posesToRender(first.animation, false);
   double n = double(frames.size()), all = double(specs.size()) * poses;
   double perFrame = total / n, perFrameCpu = totalCpu / n;
-  double perSetup = totalSetup / n, perSetupCpu = totalSetupCpu / n;
-  double stimuliCount = double(specs.size());
-  double set = perFrame * all + perSetup * stimuliCount;
-  double setIdle = (perFrameCpu * all + perSetupCpu * stimuliCount) / o.threads;
+  double set = perFrame * all + setupWall;
+  double setIdle = (perFrameCpu * all + setupCpu) / o.threads;
   fmt::print(
-      "   extrapolated from these {} frames: {:.1f} s per frame and {:.1f} s of set-up per"
-      " stimulus -> {:.2f} h for {:.0f} renders ({} stimuli x {} distinct poses of {} frames;"
-      " {:.1f}x the 20-minute goal)\n",
-      frames.size(), perFrame, perSetup, set / 3600, all, specs.size(), poses, frameCount,
-      set / 1200);
+      "   extrapolated from these {} frames: {:.1f} s per frame, plus the set-up -> {:.2f} h for"
+      " {:.0f} renders ({} stimuli x {} distinct poses of {} frames; {:.2f}x the 20-minute"
+      " goal)\n",
+      frames.size(), perFrame, set / 3600, all, specs.size(), poses, frameCount, set / 1200);
   fmt::print(
-      "   from CPU time, on {} otherwise idle cores: {:.1f} s per frame and {:.1f} s per"
-      " stimulus -> {:.2f} h ({:.1f} min, {:.2f}x the goal)\n",
-      o.threads, perFrameCpu / o.threads, perSetupCpu / o.threads, setIdle / 3600, setIdle / 60,
-      setIdle / 1200);
+      "   from CPU time, on {} otherwise idle cores: {:.1f} s per frame, plus the set-up ->"
+      " {:.2f} h ({:.1f} min, {:.2f}x the goal)\n",
+      o.threads, perFrameCpu / o.threads, setIdle / 3600, setIdle / 60, setIdle / 1200);
 }
 
 }  // namespace

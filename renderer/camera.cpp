@@ -1,5 +1,7 @@
 #include "renderer/camera.hpp"
 
+#include <algorithm>
+
 #include "core/error.hpp"
 
 #include <cmath>
@@ -42,6 +44,20 @@ Ray CameraModel::generate(double rasterX, double rasterY) const {
   if (m_projection == Projection::Orthographic)
     return {m_eye + m_right * sx + m_up * sy, m_forward};
   return {m_eye, normalize(m_forward + m_right * sx + m_up * sy)};
+}
+
+bool CameraModel::rectangleMissesSphere(double x0, double x1, double y0, double y1,
+                                        double radius) const {
+  if (m_projection != Projection::Orthographic) return false;
+  // The eye looks at the origin: an orthographic ray from screen point (sx, sy) passes the
+  // origin at distance √(sx² + sy²). Screen coordinates are affine in raster coordinates.
+  auto sxOf = [&](double x) { return (2 * x / m_width - 1) * m_halfWidth; };
+  auto syOf = [&](double y) { return (1 - 2 * y / m_height) * m_halfHeight; };
+  const double ax = sxOf(x0), bx = sxOf(x1), ay = syOf(y1), by = syOf(y0);
+  const double nx = std::clamp(0.0, std::min(ax, bx), std::max(ax, bx));
+  const double ny = std::clamp(0.0, std::min(ay, by), std::max(ay, by));
+  const double limit = radius * (1 + 1e-6);
+  return nx * nx + ny * ny > limit * limit && dot(m_eye, m_eye) > limit * limit;
 }
 
 }  // namespace apparatus::renderer

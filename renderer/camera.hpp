@@ -33,6 +33,10 @@ class CameraModel {
   // Distance along the view axis from the eye to a point in the frame.
   double viewDepth(const Vec3& p) const { return dot(p - m_eye, m_forward); }
   const Vec3& eye() const { return m_eye; }
+  // For an orthographic camera: true when no ray from the raster rectangle [x0, x1] x [y0, y1]
+  // comes within `radius` (times 1 + 1e-6) of the origin, the point the camera looks at; a
+  // perspective camera always gives false.
+  bool rectangleMissesSphere(double x0, double x1, double y0, double y1, double radius) const;
   const Vec3& forward() const { return m_forward; }
 
  private:

@@ -41,6 +41,17 @@ EnvironmentLight::EnvironmentLight(const core::Image& image, double intensity,
     m_clampedPixels += clamped;
   }
 
+  {
+    std::uint64_t h = 1469598103934665603ull;
+    auto mix = [&h](const void* data, std::size_t bytes) {
+      const auto* p = static_cast<const unsigned char*>(data);
+      for (std::size_t i = 0; i < bytes; ++i) h = (h ^ p[i]) * 1099511628211ull;
+    };
+    mix(&m_width, sizeof m_width);
+    mix(&m_height, sizeof m_height);
+    mix(m_rgb.data(), m_rgb.size() * sizeof(float));
+    m_fingerprint = h;
+  }
   std::vector<double> weights(std::size_t(m_width) * m_height);
   std::vector<double> lum(weights.size());
   for (std::size_t i = 0; i < lum.size(); ++i)

@@ -22,6 +22,7 @@
 #include "core/vec.hpp"
 #include "renderer/distribution.hpp"
 
+#include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <vector>
@@ -68,6 +69,8 @@ class EnvironmentLight {
   int width() const { return m_width; }
   int height() const { return m_height; }
   int clampedPixels() const { return m_clampedPixels; }
+  // A 64-bit FNV-1a hash of the (clamped, scaled) radiance: equal for equal probes.
+  std::uint64_t fingerprint() const { return m_fingerprint; }
   // Mean radiance over the sphere (solid-angle weighted).
   Rgb meanRadiance() const { return m_mean; }
 
@@ -84,6 +87,7 @@ class EnvironmentLight {
   std::vector<float> m_rgb;  // interleaved
   Distribution2D m_distribution;
   int m_clampedPixels = 0;
+  std::uint64_t m_fingerprint = 0;
   Rgb m_mean;
 };
 

@@ -2,6 +2,8 @@
 // integrator needs (closest hit with position and normals, occlusion).
 #pragma once
 
+#include <cmath>
+
 #include "renderer/camera.hpp"
 #include "renderer/embree.hpp"
 #include "renderer/mesh.hpp"
@@ -63,6 +65,8 @@ class Geometry {
   // holds the whole object (a little enlarged) and does not enter it. Costs a few
   // multiplications; most camera rays of a stimulus frame pass beside the object.
   bool cannotHit(const Ray& ray) const;
+  // The radius of the sphere about the origin that cannotHit tests against.
+  double boundRadius() const { return std::sqrt(m_boundRadius2); }
 
   // The triangle mesh, or nullptr for the exact sphere.
   const TriangleMesh* mesh() const { return m_mesh ? &*m_mesh : nullptr; }

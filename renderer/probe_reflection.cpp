@@ -3,10 +3,17 @@
 #include "core/color.hpp"
 #include "core/error.hpp"
 
+#include <fmt/format.h>
+
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <limits>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
 #include <bit>
 #include <cstdint>
 #include <cmath>
@@ -49,21 +56,70 @@ double expCut(double x) {
 
 }  // namespace
 
+namespace {
+
+// The process's tables, shared by every renderer whose probe, view, Fresnel term, node grid,
+// cells and lobe are the same: the 25 stimuli of the hazy-gloss set need 1 narrow, 5 wide and
+// a few central tables instead of 75. Entries nobody holds are dropped beyond kCacheBytes.
+std::mutex g_cacheMutex;
+std::map<std::string, std::shared_ptr<const std::vector<Rgb>>> g_cache;
+
+void trimCache() {
+  std::uint64_t bytes = 0;
+  for (const auto& [key, table] : g_cache) bytes += table->size() * sizeof(Rgb);
+  for (auto it = g_cache.begin(); it != g_cache.end() && bytes > ProbeReflection::kCacheBytes;) {
+    if (it->second.use_count() == 1) {
+      bytes -= it->second->size() * sizeof(Rgb);
+      it = g_cache.erase(it);
+    } else {
+      ++it;
+    }
+  }
+}
+
+}  // namespace
+
+double ProbeReflection::tableAlpha(const materials::WardLobes& lobes, int lobe) {
+  const double alpha = lobes.alpha[std::size_t(lobe)];
+  if (!lobes.beauty.empty() && lobes.beauty[std::size_t(lobe)] != 0) return alpha;
+  // A lobe only layers use: the nearest of 2^(j/16), about 4.4 % apart.
+  return std::exp2(std::round(16 * std::log2(alpha)) / 16);
+}
+
+void ProbeReflection::clearCache() {
+  std::lock_guard lock(g_cacheMutex);
+  g_cache.clear();
+}
+
+std::size_t ProbeReflection::cachedTables() {
+  std::lock_guard lock(g_cacheMutex);
+  return g_cache.size();
+}
+
 ProbeReflection::ProbeReflection(const EnvironmentLight& env, const Vec3& wo,
-                                 const materials::WardLobes& lobes, bool keepCells)
+                                 const materials::WardLobes& lobes, bool cellsOnly)
     : m_lobes(lobes), m_wo(normalize(wo)), m_lobeCount(int(lobes.alpha.size())) {
   APPARATUS_CHECK(m_lobeCount >= 1 && m_lobeCount <= kMaxLobes);
   APPARATUS_CHECK_EQ(lobes.k.size(), lobes.alpha.size());
-  double alphaMin = lobes.alpha[0];
+  APPARATUS_CHECK(lobes.beauty.empty() || lobes.beauty.size() == lobes.alpha.size());
+  // The node spacing follows the narrowest lobe of the beauty image (all lobes when none is
+  // marked), so that materials sharing it share the grid and their tables.
+  double alphaMin = std::numeric_limits<double>::infinity();
   for (int l = 0; l < m_lobeCount; ++l) {
     APPARATUS_CHECK_GT(lobes.alpha[std::size_t(l)], 0.0);
-    m_inv2[l] = 1.0 / (lobes.alpha[std::size_t(l)] * lobes.alpha[std::size_t(l)]);
-    alphaMin = std::min(alphaMin, lobes.alpha[std::size_t(l)]);
+    m_alpha[l] = tableAlpha(lobes, l);
+    m_inv2[l] = 1.0 / (m_alpha[l] * m_alpha[l]);
+    if (lobes.beauty.empty() || lobes.beauty[std::size_t(l)] != 0)
+      alphaMin = std::min(alphaMin, lobes.alpha[std::size_t(l)]);
   }
+  if (!std::isfinite(alphaMin))
+    for (int l = 0; l < m_lobeCount; ++l) alphaMin = std::min(alphaMin, m_alpha[l]);
+  m_inv2Min = *std::min_element(m_inv2, m_inv2 + m_lobeCount);
   core::orthonormalBasis(m_wo, m_s, m_t);
 
   m_fresnel.resize(kFresnelSteps + 1);
-  for (int i = 0; i <= kFresnelSteps; ++i) m_fresnel[std::size_t(i)] = lobes.fresnel(double(i) / kFresnelSteps);
+  for (int i = 0; i <= kFresnelSteps; ++i)
+    m_fresnel[std::size_t(i)] = lobes.fresnel(double(i) / kFresnelSteps);
 
   // The hemisphere of normals facing wo on a square grid: the octahedral map of the upper
   // hemisphere, turned by 45 degrees so that the diamond |p| + |q| <= 1 fills the square.
@@ -80,19 +136,62 @@ ProbeReflection::ProbeReflection(const EnvironmentLight& env, const Vec3& wo,
       m_normals[std::size_t(j) * r + i] = normalize(m_s * p + m_t * q + m_wo * z);
     }
 
-  buildLevels(env);
+  // The cells' level of each lobe depends only on the probe's size.
+  const int baseHeight = 2 * env.height();
   int levels[kMaxLobes];
-  for (int l = 0; l < m_lobeCount; ++l) levels[l] = levelFor(lobes.alpha[std::size_t(l)]);
-  for (int l = 0; l < m_lobeCount; ++l) prepareLevel(levels[l]);
-  m_table.assign(std::size_t(r) * r * m_lobeCount, Rgb{});
+  for (int l = 0; l < m_lobeCount; ++l) {
+    const double widest = kCellFraction * std::sqrt(2.0) * m_alpha[l];
+    int level = 0, height = baseHeight;
+    while (height > 8 && core::kPi / ((height + 1) / 2) <= widest) {
+      height = (height + 1) / 2;
+      ++level;
+    }
+    levels[l] = level;
+  }
+  const std::string common =
+      fmt::format("{:016x} {}x{} wo {:a} {:a} {:a} {} eta {:a} {:a} {:a} k {:a} {:a} {:a} R {}",
+                  env.fingerprint(), env.width(), env.height(), m_wo.x, m_wo.y, m_wo.z,
+                  int(lobes.variant), lobes.ior.eta.x, lobes.ior.eta.y, lobes.ior.eta.z,
+                  lobes.ior.k.x, lobes.ior.k.y, lobes.ior.k.z, r);
+  m_tables.resize(std::size_t(m_lobeCount));
+  if (cellsOnly) {
+    buildLevels(env);
+    return;
+  }
+  std::string keys[kMaxLobes];
+  bool want[kMaxLobes] = {};
+  bool any = false;
+  std::lock_guard lock(g_cacheMutex);
+  for (int l = 0; l < m_lobeCount; ++l) {
+    keys[l] = fmt::format("{} alpha {:a} level {}", common, m_alpha[l], levels[l]);
+    if (auto it = g_cache.find(keys[l]); it != g_cache.end()) {
+      m_tables[std::size_t(l)] = it->second;
+    } else {
+      want[l] = true;
+      any = true;
+    }
+  }
+  if (!any) return;
+  buildLevels(env);
+  for (int l = 0; l < m_lobeCount; ++l) APPARATUS_CHECK_EQ(levelFor(m_alpha[l]), levels[l]);
+  for (int l = 0; l < m_lobeCount; ++l)
+    if (want[l]) prepareLevel(levels[l]);
+  std::vector<Rgb> values(std::size_t(r) * r * m_lobeCount);
   tbb::parallel_for(tbb::blocked_range<int>(0, r * r, 64), [&](const tbb::blocked_range<int>& range) {
     for (int node = range.begin(); node != range.end(); ++node)
-      integrate(m_normals[std::size_t(node)], levels, &m_table[std::size_t(node) * m_lobeCount]);
+      integrate(m_normals[std::size_t(node)], levels, want, &values[std::size_t(node) * m_lobeCount]);
   });
-  if (!keepCells) {
-    m_levels = {};
-    m_prepared = {};
+  for (int l = 0; l < m_lobeCount; ++l) {
+    if (!want[l]) continue;
+    auto table = std::make_shared<std::vector<Rgb>>(std::size_t(r) * r);
+    for (int node = 0; node < r * r; ++node)
+      (*table)[std::size_t(node)] = values[std::size_t(node) * m_lobeCount + l];
+    m_tables[std::size_t(l)] = table;
+    g_cache[keys[l]] = table;
   }
+  trimCache();
+  m_levels = {};
+  m_prepared = {};
 }
 
 std::uint64_t ProbeReflection::buildBytes(std::uint64_t width, std::uint64_t height) {
@@ -103,8 +202,8 @@ std::uint64_t ProbeReflection::buildBytes(std::uint64_t width, std::uint64_t hei
 }
 
 std::uint64_t ProbeReflection::bytes() const {
-  return m_table.size() * sizeof(Rgb) + m_normals.size() * sizeof(Vec3) +
-         m_fresnel.size() * sizeof(Rgb);
+  return std::uint64_t(m_lobeCount) * m_normals.size() * sizeof(Rgb) +
+         m_normals.size() * sizeof(Vec3) + m_fresnel.size() * sizeof(Rgb);
 }
 
 void ProbeReflection::buildLevels(const EnvironmentLight& env) {
@@ -190,15 +289,13 @@ int ProbeReflection::levelFor(double alpha) const {
   return level;
 }
 
-void ProbeReflection::lobeValues(const Vec3& n, const Vec3& omega, const Vec3& h,
+bool ProbeReflection::lobeValues(const Vec3& n, const Vec3& omega, const Vec3& h,
                                  double cosThetaD, double* out) const {
   const double co = dot(n, m_wo), ci = dot(n, omega), ch = dot(n, h);
-  if (!(co > 0 && ci > 0 && ch > 0)) {
-    for (int l = 0; l < m_lobeCount; ++l) out[l] = 0;
-    return;
-  }
+  if (!(co > 0 && ci > 0 && ch > 0)) return false;
   const double ch2 = ch * ch;
   const double tan2 = std::max(0.0, 1 - ch2) / ch2;
+  if (!(tan2 * m_inv2Min < kCut)) return false;  // beyond every lobe's cut
   const double factor =
       m_lobes.variant == materials::WardVariant::Original
           ? std::sqrt(ci) * (1 / (4 * core::kPi * std::sqrt(co)))
@@ -207,6 +304,7 @@ void ProbeReflection::lobeValues(const Vec3& n, const Vec3& omega, const Vec3& h
     const double x = tan2 * m_inv2[l];
     out[l] = x < kCut ? m_inv2[l] * expCut(x) * factor : 0.0;
   }
+  return true;
 }
 
 Rgb ProbeReflection::fresnel(double cosThetaD) const {
@@ -216,7 +314,8 @@ Rgb ProbeReflection::fresnel(double cosThetaD) const {
   return m_fresnel[std::size_t(i)] * (1 - t) + m_fresnel[std::size_t(i) + 1] * t;
 }
 
-void ProbeReflection::integrate(const Vec3& n, const int* lobeLevels, Rgb* out) const {
+void ProbeReflection::integrate(const Vec3& n, const int* lobeLevels, const bool* want,
+                                Rgb* out) const {
   for (int l = 0; l < m_lobeCount; ++l) out[l] = Rgb{};
   const double co = dot(n, m_wo);
   if (!(co > 0)) return;
@@ -228,8 +327,9 @@ void ProbeReflection::integrate(const Vec3& n, const int* lobeLevels, Rgb* out) 
   const double viewFactor = 1 / (4 * core::kPi * std::sqrt(co));
   // Lobes sharing a level are integrated in one sweep over that level's cells.
   for (int l = 0; l < m_lobeCount; ++l) {
+    if (!want[l]) continue;
     bool first = true;
-    for (int m = 0; m < l; ++m) first = first && lobeLevels[m] != lobeLevels[l];
+    for (int m = 0; m < l; ++m) first = first && !(want[m] && lobeLevels[m] == lobeLevels[l]);
     if (!first) continue;
     const Level& level = m_levels[std::size_t(lobeLevels[l])];
     const std::vector<Prepared>& prepared = m_prepared[std::size_t(lobeLevels[l])];
@@ -239,9 +339,9 @@ void ProbeReflection::integrate(const Vec3& n, const int* lobeLevels, Rgb* out) 
     double alphaMax = 0;
     int members[kMaxLobes], memberCount = 0;
     for (int m = 0; m < m_lobeCount; ++m)
-      if (lobeLevels[m] == lobeLevels[l]) {
+      if (want[m] && lobeLevels[m] == lobeLevels[l]) {
         members[memberCount++] = m;
-        alphaMax = std::max(alphaMax, m_lobes.alpha[std::size_t(m)]);
+        alphaMax = std::max(alphaMax, m_alpha[m]);
       }
     const double inv2Min = 1 / (alphaMax * alphaMax);
     const double cell = core::kPi / level.height;
@@ -285,12 +385,15 @@ void ProbeReflection::integrate(const Vec3& n, const int* lobeLevels, Rgb* out) 
 }
 
 void ProbeReflection::integrateAt(const Vec3& n, int level, Rgb* out) const {
-  APPARATUS_CHECK(!m_levels.empty());  // built with keepCells
+  APPARATUS_CHECK(!m_levels.empty());  // built with cellsOnly
   int levels[kMaxLobes];
-  for (int l = 0; l < m_lobeCount; ++l)
-    levels[l] = level < 0 ? levelFor(m_lobes.alpha[std::size_t(l)]) : level;
+  bool want[kMaxLobes];
+  for (int l = 0; l < m_lobeCount; ++l) {
+    levels[l] = level < 0 ? levelFor(m_alpha[l]) : level;
+    want[l] = true;
+  }
   for (int l = 0; l < m_lobeCount; ++l) prepareLevel(levels[l]);
-  integrate(normalize(n), levels, out);
+  integrate(normalize(n), levels, want, out);
 }
 
 ProbeReflection::Corners ProbeReflection::corners(const Vec3& n) const {
@@ -330,25 +433,25 @@ void ProbeReflection::expectation(const Corners& c, Rgb* out) const {
   }
 }
 
-void ProbeReflection::integrand(const Corners& c, const Vec3& omega, const Rgb& radiance,
-                                Rgb* out) const {
+bool ProbeReflection::integrand(const Corners& c, const Vec3& omega, Rgb* out) const {
   Vec3 hs = m_wo + omega;
   const double len = length(hs);
-  if (!(len > 0)) {
-    for (int l = 0; l < m_lobeCount; ++l) out[l] = Rgb{};
-    return;
-  }
+  if (!(len > 0)) return false;
   const Vec3 h = hs / len;
   const double cd = std::max(0.0, dot(h, omega));
   double sum[kMaxLobes] = {};
   double values[kMaxLobes];
+  bool any = false;
   for (int k = 0; k < 4; ++k) {
     if (c.weight[k] == 0) continue;
-    lobeValues(m_normals[std::size_t(c.node[k])], omega, h, cd, values);
+    if (!lobeValues(m_normals[std::size_t(c.node[k])], omega, h, cd, values)) continue;
+    any = true;
     for (int l = 0; l < m_lobeCount; ++l) sum[l] += c.weight[k] * values[l];
   }
-  const Rgb fl = fresnel(cd) * radiance;
-  for (int l = 0; l < m_lobeCount; ++l) out[l] = fl * sum[l];
+  if (!any) return false;
+  const Rgb f = fresnel(cd);
+  for (int l = 0; l < m_lobeCount; ++l) out[l] = f * sum[l];
+  return true;
 }
 
 }  // namespace apparatus::renderer

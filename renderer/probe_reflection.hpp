@@ -23,6 +23,7 @@
 #include "renderer/environment.hpp"
 
 #include <array>
+#include <memory>
 #include <cstdint>
 #include <vector>
 
@@ -35,10 +36,11 @@ class ProbeReflection {
   // wo: unit view direction (toward the viewer) in the map frame. lobes.alpha.size() must be in
   // 1..kMaxLobes. Builds the table with all threads of the calling arena (a few CPU seconds
   // for the set's materials at the shipped probes' 512 x 256).
-  // keepCells keeps the probe's cells for integrateAt (tests); otherwise they are freed once
-  // the table is built (they take about buildBytes at their peak).
+  // cellsOnly prepares the probe's cells for integrateAt and builds no table (tests);
+  // otherwise the cells are freed once the tables are built (they take about buildBytes at
+  // their peak).
   ProbeReflection(const EnvironmentLight& env, const Vec3& wo, const materials::WardLobes& lobes,
-                  bool keepCells = false);
+                  bool cellsOnly = false);
   // The memory the build holds at its peak, for a probe of width x height texels: the cells
   // of every level and the per-cell values of the finest.
   static std::uint64_t buildBytes(std::uint64_t width, std::uint64_t height);
@@ -64,24 +66,36 @@ class ProbeReflection {
   Vec3 nodeNormal(int node) const { return m_normals[std::size_t(node)]; }
   int nodeCount() const { return m_resolution * m_resolution; }
 
-  // T_l(n_j) for unit reflectance.
+  // T_l(n_j) for unit reflectance, for the lobe of roughness tableAlpha(l).
   const Rgb& table(int lobe, int node) const {
-    return m_table[std::size_t(node) * m_lobeCount + lobe];
+    return (*m_tables[std::size_t(lobe)])[std::size_t(node)];
   }
+  // The roughness lobe l's table and integrand use: the lobe's own for a lobe of the beauty
+  // image; for a lobe only layers use (hazy gloss's central lobe, whose roughness differs with
+  // every material), the nearest of 2^(j/16). Any lobe gives an unbiased control variate; a
+  // near one keeps most of its effect, and the set's 25 materials then share a few tables.
+  double tableAlpha(int lobe) const { return m_alpha[lobe]; }
+  static double tableAlpha(const materials::WardLobes& lobes, int lobe);
+  // Tables are kept for the process and shared by equal probes, views, Fresnel terms, grids
+  // and lobes; those no renderer holds are dropped beyond kCacheBytes.
+  static constexpr std::uint64_t kCacheBytes = 64ull << 20;
+  static void clearCache();
+  static std::size_t cachedTables();
   // Σ_j w_j T_l(n_j) of every lobe: the integral of c_l(n; ·).
   void expectation(const Corners& c, Rgb* out) const;
-  // c_l(n; ω) of every lobe, given L(ω) (ω unit, map frame).
-  void integrand(const Corners& c, const Vec3& omega, const Rgb& radiance, Rgb* out) const;
+  // c_l(n; ω)/L(ω) of every lobe (ω unit, map frame); false where every lobe is zero (out is
+  // then left as it was).
+  bool integrand(const Corners& c, const Vec3& omega, Rgb* out) const;
 
   // ρ_l(wo, ω; n)(n·ω)⁺ of every lobe for unit reflectance, as the table integrates it (cut as
-  // above); h is the half vector of wo and ω.
-  void lobeValues(const Vec3& n, const Vec3& omega, const Vec3& h, double cosThetaD,
+  // above); h is the half vector of wo and ω. False where all are zero (out unset).
+  bool lobeValues(const Vec3& n, const Vec3& omega, const Vec3& h, double cosThetaD,
                   double* out) const;
   // F(cosθd), linearly interpolated in a table of 4097 values (within 1e-6 of the exact term).
   Rgb fresnel(double cosThetaD) const;
 
   // The table's quadrature at one normal, over the cells of `level` (0 finest; -1: each lobe's
-  // own level, as the table). For tests; not thread-safe.
+  // own level, as the table). For tests (cellsOnly); not thread-safe.
   void integrateAt(const Vec3& n, int level, Rgb* out) const;
 
  private:
@@ -102,15 +116,17 @@ class ProbeReflection {
   void buildLevels(const EnvironmentLight& env);
   int levelFor(double alpha) const;
   void prepareLevel(int level) const;  // not thread-safe: the constructor and integrateAt
-  void integrate(const Vec3& n, const int* lobeLevels, Rgb* out) const;
+  void integrate(const Vec3& n, const int* lobeLevels, const bool* want, Rgb* out) const;
 
   materials::WardLobes m_lobes;
   Vec3 m_wo, m_s, m_t;  // the grid's frame: wo is its pole
   int m_lobeCount = 0;
   int m_resolution = 0;
+  double m_alpha[kMaxLobes] = {};
   double m_inv2[kMaxLobes] = {};
+  double m_inv2Min = 0;  // the widest lobe's
   std::vector<Vec3> m_normals;
-  std::vector<Rgb> m_table;
+  std::vector<std::shared_ptr<const std::vector<Rgb>>> m_tables;  // per lobe, per node
   std::vector<Rgb> m_fresnel;
   std::vector<Level> m_levels;  // the probe's cells, level 0 finest
   mutable std::vector<std::vector<Prepared>> m_prepared;  // per level, empty until used

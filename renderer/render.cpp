@@ -269,9 +269,9 @@ void tracePath(const FrameContext& ctx, PixelSampler& sampler, double rasterX, d
         } else if (probe && wiLocal.z > 0) {
           bsdfPdf = bsdf.pdf(woLocal, wiLocal);  // the BSDF sample can draw this direction
         }
-        if (probe) {
+        if (probe && probe->integrand(corners, ls->dir, probeValues)) {
           if (!haveRadiance) radiance = env.radiance(*ls);
-          probe->integrand(corners, ls->dir, radiance, probeValues);
+          for (int l = 0; l < probe->lobeCount(); ++l) probeValues[l] = probeValues[l] * radiance;
           addProbeTerm(ctx, probeValues, -powerHeuristic(ls->pdf, bsdfPdf) / ls->pdf, out);
         }
       }
@@ -286,10 +286,12 @@ void tracePath(const FrameContext& ctx, PixelSampler& sampler, double rasterX, d
     Vec3 wi = frame.toWorld(bs->wi);
     if (probe) {
       Vec3 m = ctx.toMap * wi;
-      double lightPdf = 0;
-      Rgb radiance = env.evalWithPdf(m, lightPdf);
-      probe->integrand(corners, m, radiance, probeValues);
-      addProbeTerm(ctx, probeValues, -powerHeuristic(bs->pdf, lightPdf) / bs->pdf, out);
+      if (probe->integrand(corners, m, probeValues)) {
+        double lightPdf = 0;
+        Rgb radiance = env.evalWithPdf(m, lightPdf);
+        for (int l = 0; l < probe->lobeCount(); ++l) probeValues[l] = probeValues[l] * radiance;
+        addProbeTerm(ctx, probeValues, -powerHeuristic(bs->pdf, lightPdf) / bs->pdf, out);
+      }
     }
     if (dot(wi, ng) <= 0) return;  // would leave through the geometric surface
     Rgb weight = bs->value * (bs->wi.z / bs->pdf);
@@ -496,42 +498,85 @@ void writePixel(const FrameContext& ctx, int x, int y, Film& film, const PixelAc
       film.layers[ctx.layerCount].rgb[3 * p + c] = float(acc.background[c] * inv);
 }
 
+// Whether a pixel with this noise, count and variation takes more samples. A pixel whose own
+// samples all agree takes at least kEdgeSpp when a neighbour's vary (neighbourVaries).
+bool needsMoreSamples(const RenderSettings& settings, double noise, std::uint32_t n,
+                      bool radianceVaries, bool coverageVaries, bool neighbourVaries) {
+  const auto maxSpp = std::uint32_t(settings.maxSpp);
+  if (n >= maxSpp) return false;
+  if (noise > settings.noiseTarget) return true;
+  bool edge = coverageVaries || (neighbourVaries && !radianceVaries);
+  return edge && n < std::min(kEdgeSpp, maxSpp);
+}
+
+// Whether every sample of pixel (x, y), wherever the filter puts it, is a camera ray that
+// Geometry::cannotHit rules out, with nothing behind the object to see: the pixel's samples
+// would all be zero, and it is written without drawing them (to the same bytes).
+bool pixelSeesNothing(const FrameContext& ctx, int x, int y) {
+  const RenderSettings& settings = *ctx.settings;
+  if (settings.background != Background::Transparent) return false;
+  const double reach = settings.filter == PixelFilter::Box ? 0.5 : settings.filterRadius;
+  return ctx.camera.rectangleMissesSphere(x + 0.5 - reach, x + 0.5 + reach, y + 0.5 - reach,
+                                          y + 0.5 + reach, ctx.geometry->boundRadius());
+}
+
 // The first pass: every pixel's first samples (all of them without a noise target).
-// Returns PixelFlags, which the pixel's and its neighbours' second pass look at.
+// Returns PixelFlags, which the pixel's and its neighbours' second pass look at. A pixel that
+// will take more samples whatever its neighbours found keeps its sums in `kept`, so that the
+// second pass continues them rather than tracing the first samples again.
 std::uint8_t firstPassPixel(const FrameContext& ctx, int x, int y, Film& film,
-                            std::uint64_t& rays) {
+                            std::unique_ptr<PixelAccumulator>& kept, std::uint64_t& rays) {
   const RenderSettings& settings = *ctx.settings;
   PixelSampler sampler(pixelSeed(ctx, x, y, film.width), settings.sampler);
   PixelAccumulator acc;
   std::uint32_t first = firstSamples(settings);
   acc.blockSize = std::max<std::uint32_t>(1, first / kBlocks);
-  samplePixel(ctx, sampler, x, y, acc, first, rays);
-  writePixel(ctx, x, y, film, acc, acc.noise(settings.display));
+  if (pixelSeesNothing(ctx, x, y))
+    acc.n = first;  // zeros, as drawing them would give
+  else
+    samplePixel(ctx, sampler, x, y, acc, first, rays);
+  const double noise = acc.noise(settings.display);
+  writePixel(ctx, x, y, film, acc, noise);
+  if (settings.noiseTarget > 0 &&
+      needsMoreSamples(settings, noise, acc.n, acc.radianceVaries(), acc.coverageVaries(), false))
+    kept = std::make_unique<PixelAccumulator>(acc);
   return std::uint8_t((acc.radianceVaries() ? kRadianceVaries : 0) |
                       (acc.coverageVaries() ? kCoverageVaries : 0));
 }
 
-// The second pass: a pixel that needs more samples starts again from its first sample (its
-// stream is deterministic, so the first pass's samples come out the same) and doubles its
-// count until the noise target is met, or maxSpp.
+// The second pass: a pixel that needs more samples continues from its first pass's sums (kept)
+// or, where the first pass did not keep them (a pixel that continues only because a
+// neighbour's samples varied), starts again from its first sample (its stream is
+// deterministic, so the first pass's samples come out the same); then it doubles its count
+// until the noise target is met, or maxSpp. Either way the pixel's sums are the same, to the
+// bit.
 void secondPassPixel(const FrameContext& ctx, int x, int y, Film& film, std::uint8_t flags,
-                     bool neighbourVaries, std::uint64_t& rays) {
+                     bool neighbourVaries, std::unique_ptr<PixelAccumulator> kept,
+                     std::uint64_t& rays) {
   const RenderSettings& settings = *ctx.settings;
   auto maxSpp = std::uint32_t(settings.maxSpp);
   std::size_t p = std::size_t(y) * film.width + x;
   std::uint32_t first = firstSamples(settings);
   auto needsMore = [&](double noise, std::uint32_t n, bool radianceVaries, bool coverageVaries) {
-    if (n >= maxSpp) return false;
-    if (noise > settings.noiseTarget) return true;
-    bool edge = coverageVaries || (neighbourVaries && !radianceVaries);
-    return edge && n < std::min(kEdgeSpp, maxSpp);
+    return needsMoreSamples(settings, noise, n, radianceVaries, coverageVaries, neighbourVaries);
   };
   // Decide from what the first pass found, without tracing.
   if (!needsMore(film.noise[p], first, flags & kRadianceVaries, flags & kCoverageVaries)) return;
+  if (pixelSeesNothing(ctx, x, y)) {
+    // Its samples stay zero: it takes the count they would have taken.
+    PixelAccumulator acc;
+    acc.n = first;
+    while (needsMore(0.0, acc.n, false, false)) acc.n = std::min(2 * acc.n, maxSpp);
+    writePixel(ctx, x, y, film, acc, acc.noise(settings.display));
+    return;
+  }
   PixelSampler sampler(pixelSeed(ctx, x, y, film.width), settings.sampler);
-  PixelAccumulator acc;
-  acc.blockSize = std::max<std::uint32_t>(1, first / kBlocks);
-  samplePixel(ctx, sampler, x, y, acc, first, rays);
+  PixelAccumulator fresh;
+  PixelAccumulator& acc = kept ? *kept : fresh;
+  if (!kept) {
+    acc.blockSize = std::max<std::uint32_t>(1, first / kBlocks);
+    samplePixel(ctx, sampler, x, y, acc, first, rays);
+  }
   double noise = acc.noise(settings.display);
   while (needsMore(noise, acc.n, acc.radianceVaries(), acc.coverageVaries())) {
     if (acc.n == kBlocks * acc.blockSize) acc.doubleBlocks();
@@ -730,6 +775,7 @@ Film Renderer::renderFrame(int frameIndex, const RenderSettings& settings) const
   // result depends only on its own sample stream and its neighbours' first pass, never on
   // the order in which tiles run.
   std::vector<std::uint8_t> flags(pixels, 0);
+  std::vector<std::unique_ptr<PixelAccumulator>> kept(pixels);  // first-pass sums to continue
   bool adaptive = settings.noiseTarget > 0;
   int tile = settings.tileSize;
   int tilesX = (film.width + tile - 1) / tile, tilesY = (film.height + tile - 1) / tile;
@@ -752,7 +798,8 @@ Film Renderer::renderFrame(int frameIndex, const RenderSettings& settings) const
     };
   };
   auto firstPass = forEachTile([&](int x, int y, std::uint64_t& tileRays) {
-    flags[std::size_t(y) * film.width + x] = firstPassPixel(ctx, x, y, film, tileRays);
+    const std::size_t p = std::size_t(y) * film.width + x;
+    flags[p] = firstPassPixel(ctx, x, y, film, kept[p], tileRays);
   });
   auto secondPass = forEachTile([&](int x, int y, std::uint64_t& tileRays) {
     bool neighbourVaries = false;
@@ -763,7 +810,7 @@ Film Renderer::renderFrame(int frameIndex, const RenderSettings& settings) const
           neighbourVaries = neighbourVaries || flags[std::size_t(qy) * film.width + qx] != 0;
       }
     std::size_t p = std::size_t(y) * film.width + x;
-    secondPassPixel(ctx, x, y, film, flags[p], neighbourVaries, tileRays);
+    secondPassPixel(ctx, x, y, film, flags[p], neighbourVaries, std::move(kept[p]), tileRays);
   });
   int threads = settings.threads > 0 ? settings.threads : tbb::task_arena::automatic;
   tbb::task_arena arena(threads);

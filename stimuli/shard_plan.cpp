@@ -232,8 +232,10 @@ ShardPlan planShards(const p::Protocol& protocol, const ShardPlanOptions& option
       largestRender = std::max(largestRender, held);
     }
     const int concurrent = std::min<int>(options.jobs, std::max<int>(1, int(costs.size())));
+    // The process keeps the probe reflection tables it built, up to the cache's bound.
+    const std::uint64_t tables = largestProbe > 0 ? renderer::ProbeReflection::kCacheBytes : 0;
     e.memoryBytes = costs.empty() ? kProcessBytes
-                                  : kProcessBytes + largestProbe * 32 + exposureBytes +
+                                  : kProcessBytes + largestProbe * 32 + exposureBytes + tables +
                                         std::uint64_t(concurrent) * largestRender;
     for (const RenderCost* c : costs)
       e.expectedSamples +=

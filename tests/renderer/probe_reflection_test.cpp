@@ -5,6 +5,7 @@
 
 #include "core/rng.hpp"
 #include "materials/hazy_gloss.hpp"
+#include "support/small_probe.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -19,6 +20,22 @@ namespace {
 
 EnvironmentLight venice() {
   return EnvironmentLight::load(std::string(APPARATUS_SOURCE_DIR) + "/assets/envmaps/venice.exr", 1);
+}
+
+// Venice at 64 x 32: tables build in a fraction of the time.
+EnvironmentLight smallVenice() {
+  return EnvironmentLight(*testing::smallProbe("venice", 8), 1, "venice / 8");
+}
+
+// Lobes of one roughness each, without a Fresnel term's colour, for tests that need only a
+// few wide lobes (their tables are quick to build).
+materials::WardLobes wideLobes(std::vector<double> alphas) {
+  materials::WardLobes lobes;
+  lobes.ior = materials::ConductorIor::silver();
+  lobes.alpha = alphas;
+  lobes.k.assign(alphas.size(), 1.0);
+  lobes.beauty.assign(alphas.size(), 1.0);
+  return lobes;
 }
 
 materials::HazyGloss hazyGloss(double alphaW, double ratioN) {
@@ -43,7 +60,7 @@ std::pair<double, double> monteCarlo(const EnvironmentLight& env, const material
   core::orthonormalBasis(n, s, t);
   auto local = [&](const Vec3& v) { return Vec3{dot(v, s), dot(v, t), dot(v, n)}; };
   const Vec3 woL = local(wo);
-  const double alpha = lobes.alpha[std::size_t(lobe)];
+  const double alpha = ProbeReflection::tableAlpha(lobes, lobe);
   core::Pcg32 rng(7, 11);
   double sum = 0, sumSq = 0;
   for (int i = 0; i < samples; ++i) {
@@ -74,7 +91,7 @@ TEST_CASE("the probe reflection table integrates each lobe as Monte Carlo does",
   const materials::WardLobes& lobes = *material.wardLobes();
   REQUIRE(lobes.alpha.size() == 3);
   const Vec3 wo{0, 0, 1};
-  ProbeReflection table(env, wo, lobes, /*keepCells=*/true);
+  ProbeReflection table(env, wo, lobes, /*cellsOnly=*/true);
   core::Pcg32 rng(3, 5);
   int checked = 0;
   for (int i = 0; i < 6; ++i) {
@@ -97,9 +114,10 @@ TEST_CASE("the probe reflection table integrates each lobe as Monte Carlo does",
 
 TEST_CASE("the table's cells integrate as the finest cells of the probe do",
           "[renderer][probe-table]") {
+  // The study's wide lobes, whose tables use cells coarser than the finest: the narrow lobe's
+  // are the finest already.
   const EnvironmentLight env = venice();
-  const materials::HazyGloss material = hazyGloss(0.0833, 5.0 / 6);
-  ProbeReflection table(env, normalize(Vec3{0.2, 0.1, 1}), *material.wardLobes(), true);
+  ProbeReflection table(env, normalize(Vec3{0.2, 0.1, 1}), wideLobes({0.0833, 0.1417, 0.2}), true);
   core::Pcg32 rng(9, 1);
   double worst = 0, worstLobe[3] = {0, 0, 0};
   for (int i = 0; i < 40; ++i) {
@@ -118,8 +136,9 @@ TEST_CASE("the table's cells integrate as the finest cells of the probe do",
         worstLobe[l] = std::max(worstLobe[l], d);
       }
   }
-  INFO("largest relative difference " << worst << " (narrow " << worstLobe[0] << ", wide "
-                                      << worstLobe[1] << ", central " << worstLobe[2] << ")");
+  INFO("largest relative difference " << worst << " (alpha 0.0833: " << worstLobe[0]
+                                      << ", 0.1417: " << worstLobe[1] << ", 0.2: " << worstLobe[2]
+                                      << ")");
   CHECK(worst < 1.5e-3);
   CHECK(worst > 0);  // the levels differ: the comparison compares something
 }
@@ -130,8 +149,7 @@ TEST_CASE("the control variate's integrand integrates to the table's interpolati
   // unbiasedness rests on, checked with the table's own cells at the finest level against a
   // quadrature of the integrand over the same cells.
   const EnvironmentLight env = venice();
-  const materials::HazyGloss material = hazyGloss(0.1417, 0.5);
-  ProbeReflection table(env, Vec3{0, 0, 1}, *material.wardLobes());
+  ProbeReflection table(env, Vec3{0, 0, 1}, wideLobes({0.0833, 0.1417, 0.2}));
   const Vec3 n = normalize(Vec3{0.31, -0.22, 0.9});
   ProbeReflection::Corners c;
   REQUIRE(table.cornersFacing(n, c));
@@ -150,12 +168,39 @@ TEST_CASE("the control variate's integrand integrates to the table's interpolati
     for (int x = 0; x < w; ++x) {
       const double u = (x + 0.5) / w, v = (y + 0.5) / h;
       Rgb values[ProbeReflection::kMaxLobes];
-      table.integrand(c, EnvironmentLight::uvToDirection(u, v), env.radianceAt(u, v), values);
-      for (int l = 0; l < 3; ++l) sum[l] += lum(values[l]) * omega;
+      if (!table.integrand(c, EnvironmentLight::uvToDirection(u, v), values)) continue;
+      for (int l = 0; l < 3; ++l) sum[l] += lum(values[l] * env.radianceAt(u, v)) * omega;
     }
   }
   for (int l = 0; l < 3; ++l) {
     INFO("lobe " << l);
     CHECK(sum[l] == Approx(lum(expected[l])).epsilon(3e-3));
   }
+}
+
+TEST_CASE("materials that share a lobe share its table", "[renderer][probe-table]") {
+  const EnvironmentLight env = smallVenice();
+  ProbeReflection::clearCache();
+  const materials::HazyGloss a = hazyGloss(0.2, 1.0 / 6), b = hazyGloss(0.2, 5.0 / 6),
+                             c = hazyGloss(0.1417, 0.5);
+  ProbeReflection ta(env, Vec3{0, 0, 1}, *a.wardLobes());
+  CHECK(ProbeReflection::cachedTables() == 3);
+  // The beauty image's lobes use their own roughness, the layers' central lobe the nearest of
+  // 2^(j/32).
+  CHECK(ta.tableAlpha(0) == a.params().alphaN);
+  CHECK(ta.tableAlpha(1) == a.params().alphaW);
+  CHECK(ta.tableAlpha(2) == Approx(a.decomposition().alphaC).epsilon(0.022));
+  ProbeReflection tb(env, Vec3{0, 0, 1}, *b.wardLobes());
+  // Same narrow and wide lobes: only a central lobe can be new.
+  CHECK(ProbeReflection::cachedTables() <= 4);
+  CHECK(&ta.table(0, 0) == &tb.table(0, 0));
+  CHECK(&ta.table(1, 0) == &tb.table(1, 0));
+  ProbeReflection tc(env, Vec3{0, 0, 1}, *c.wardLobes());
+  CHECK(&ta.table(0, 0) == &tc.table(0, 0));
+  CHECK(&ta.table(1, 0) != &tc.table(1, 0));
+  // Another view direction is another table.
+  ProbeReflection other(env, normalize(Vec3{0.3, 0, 1}), *a.wardLobes());
+  CHECK(&ta.table(0, 0) != &other.table(0, 0));
+  const int node = ta.resolution() * ta.resolution() / 2;
+  CHECK(ta.table(0, node).x > 0);
 }
