@@ -25,6 +25,8 @@ APPARATUS_ENUM_TABLE(CameraKind, {"orthographic", CameraKind::Orthographic},
 APPARATUS_ENUM_TABLE(AnimationKind, {"none", AnimationKind::None}, {"rock", AnimationKind::Rock},
                      {"turntable", AnimationKind::Turntable})
 APPARATUS_ENUM_TABLE(PixelFilter, {"box", PixelFilter::Box}, {"tent", PixelFilter::Tent})
+APPARATUS_ENUM_TABLE(ProbeTableUse, {"auto", ProbeTableUse::Auto}, {"on", ProbeTableUse::On},
+                     {"off", ProbeTableUse::Off})
 APPARATUS_ENUM_TABLE(ToneMapKind, {"linear", ToneMapKind::Linear},
                      {"reinhard", ToneMapKind::Reinhard}, {"filmic", ToneMapKind::Filmic})
 APPARATUS_ENUM_TABLE(ExposureMode, {"fixed", ExposureMode::Fixed},

@@ -324,6 +324,7 @@ void readRender(Block<RenderSpec> b) {
   b.integer("max_spp", &RenderSpec::maxSpp, 1, 1 << 20);
   b.integer("max_depth", &RenderSpec::maxDepth, 1, 64);
   b.choice("filter", &RenderSpec::filter);
+  b.choice("probe_table", &RenderSpec::probeTable);
   auto acc = b.access();
   std::string path = b.path();
   r.addCheck(b.loc(), [acc, path](Params& p) -> std::optional<Problem> {

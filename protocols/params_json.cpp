@@ -124,9 +124,13 @@ json animationJson(const AnimationSpec& a) {
 }
 
 json renderJson(const RenderSpec& r) {
-  return {{"size", json::array({r.width, r.height})}, {"noise", num(r.noise)},
-          {"min_spp", r.minSpp},  {"max_spp", r.maxSpp},
-          {"max_depth", r.maxDepth}, {"filter", toString(r.filter)}};
+  json j = {{"size", json::array({r.width, r.height})}, {"noise", num(r.noise)},
+            {"min_spp", r.minSpp},  {"max_spp", r.maxSpp},
+            {"max_depth", r.maxDepth}, {"filter", toString(r.filter)}};
+  // Written only when set, so that the canonical form (and with it every stimulus id and
+  // render key) of a protocol that does not mention it stays what it was.
+  if (r.probeTable != ProbeTableUse::Auto) j["probe_table"] = toString(r.probeTable);
+  return j;
 }
 
 json tonemapJson(const ToneMapSpec& t) {
@@ -446,6 +450,7 @@ StimulusParams stimulusParamsFromJson(const json& j, const std::string& w) {
   p.render.maxSpp = getInt(r, "max_spp", w);
   p.render.maxDepth = getInt(r, "max_depth", w);
   p.render.filter = getEnum<PixelFilter>(r, "filter", w);
+  if (r.contains("probe_table")) p.render.probeTable = getEnum<ProbeTableUse>(r, "probe_table", w);
   return p;
 }
 

@@ -189,6 +189,9 @@ struct AnimationSpec {
 };
 
 enum class PixelFilter { Box, Tent };
+// Whether the renderer's first bounce uses the tabulated reflection of the probe
+// (docs/renderer.md, light transport): auto (when a frame is large enough), on, off.
+enum class ProbeTableUse { Auto, On, Off };
 struct RenderSpec {
   int width = 512;            // [8, 8192]
   int height = 512;           // [8, 8192]
@@ -198,6 +201,7 @@ struct RenderSpec {
   int maxSpp = 1024;          // [1, 1048576]
   int maxDepth = 8;           // path length limit, [1, 64]
   PixelFilter filter = PixelFilter::Tent;
+  ProbeTableUse probeTable = ProbeTableUse::Auto;
   bool operator==(const RenderSpec&) const = default;
 };
 
@@ -562,6 +566,7 @@ std::string toString(ProceduralPreset);
 std::string toString(CameraKind);
 std::string toString(AnimationKind);
 std::string toString(PixelFilter);
+std::string toString(ProbeTableUse);
 std::string toString(ToneMapKind);
 std::string toString(ExposureMode);
 std::string toString(ManipulationKind);

@@ -141,6 +141,9 @@ renderer::RenderSettings makeRenderSettings(const p::RenderSpec& render,
   s.maxSpp = render.maxSpp;
   s.maxDepth = render.maxDepth;
   s.filter = render.filter == p::PixelFilter::Box ? renderer::PixelFilter::Box : renderer::PixelFilter::Tent;
+  s.probeTable = render.probeTable == p::ProbeTableUse::On    ? renderer::ProbeTable::On
+                 : render.probeTable == p::ProbeTableUse::Off ? renderer::ProbeTable::Off
+                                                              : renderer::ProbeTable::Auto;
   s.display = display;
   s.seed = seed;
   if (preview) {

@@ -59,6 +59,7 @@ TEST_CASE("every key of a rendered protocol is read into its field", "[protocols
   CHECK(x.render.maxSpp == 256);
   CHECK(x.render.maxDepth == 6);
   CHECK(x.render.filter == PixelFilter::Box);
+  CHECK(x.render.probeTable == ProbeTableUse::Off);
   CHECK(x.tonemap.kind == ToneMapKind::Reinhard);
   CHECK(x.tonemap.exposureMode == ExposureMode::Fixed);
   CHECK(x.tonemap.exposure == 1.5);

@@ -325,6 +325,16 @@ TEST_CASE("resolved parameters round-trip through JSON", "[protocols][json]") {
     }
   }
   CHECK_THROWS_AS(stimulusParamsFromJson(nlohmann::json::parse(R"({"manipulations": 3})"), "x"), core::Error);
+  // render.probe_table appears in the canonical form only when a protocol sets it, so the ids
+  // of protocols that do not stay as they were.
+  Protocol every = load(sourcePath("tests/data/protocols/good/rendered-every-key.yaml"), testOptions());
+  for (const auto& s : expand(every)) {
+    CHECK(s.params["stimulus"]["render"].value("probe_table", "") == "off");
+    CHECK(toJson(stimulusParamsFromJson(s.params["stimulus"], s.id)).dump() ==
+          s.params["stimulus"].dump());
+  }
+  Protocol hazy = load(sourcePath("protocols/hazy-gloss-rating.yaml"), testOptions());
+  CHECK_FALSE(expand(hazy).front().params["stimulus"]["render"].contains("probe_table"));
 }
 
 TEST_CASE("2AFC pairs follow the protocol's reference rule", "[protocols][pairs]") {

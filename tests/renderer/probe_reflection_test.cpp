@@ -186,7 +186,7 @@ TEST_CASE("materials that share a lobe share its table", "[renderer][probe-table
   ProbeReflection ta(env, Vec3{0, 0, 1}, *a.wardLobes());
   CHECK(ProbeReflection::cachedTables() == 3);
   // The beauty image's lobes use their own roughness, the layers' central lobe the nearest of
-  // 2^(j/32).
+  // 2^(j/16).
   CHECK(ta.tableAlpha(0) == a.params().alphaN);
   CHECK(ta.tableAlpha(1) == a.params().alphaW);
   CHECK(ta.tableAlpha(2) == Approx(a.decomposition().alphaC).epsilon(0.022));

@@ -4,6 +4,7 @@
 #include "core/image_io.hpp"
 #include "protocols/protocol.hpp"
 #include "stimuli/generate.hpp"
+#include "stimuli/scene_mapping.hpp"
 #include "support/run_command.hpp"
 #include "support/test_protocols.hpp"
 
@@ -239,4 +240,15 @@ TEST_CASE("shards are balanced and keep the stimuli of one render together", "[s
   // The same protocol always gives the same partition.
   CHECK(stimuli::assignShards(warp, 4, false) == shardOf);
   CHECK(stimuli::assignShards(warp, 1, false) == std::vector<int>(52, 1));
+}
+
+TEST_CASE("render.probe_table reaches the renderer's settings", "[stimuli][render]") {
+  protocols::RenderSpec spec;
+  const renderer::DisplayTransform display;
+  CHECK(stimuli::makeRenderSettings(spec, display, 1, false).probeTable == renderer::ProbeTable::Auto);
+  spec.probeTable = protocols::ProbeTableUse::On;
+  CHECK(stimuli::makeRenderSettings(spec, display, 1, false).probeTable == renderer::ProbeTable::On);
+  spec.probeTable = protocols::ProbeTableUse::Off;
+  CHECK(stimuli::makeRenderSettings(spec, display, 1, false).probeTable == renderer::ProbeTable::Off);
+  CHECK(stimuli::makeRenderSettings(spec, display, 1, true).probeTable == renderer::ProbeTable::Off);
 }

@@ -31,7 +31,7 @@ stimuli:
   lighting: {kind: procedural, preset: sky, rotate_deg: 30, intensity: 2}
   camera: {kind: perspective, fov_deg: 40, fill: 0.7, elevation_deg: 15, azimuth_deg: 10}
   animation: {kind: rock, frames: 24, fps: 30, amplitude_deg: 15}
-  render: {size: [320, 240], noise: 1, min_spp: 8, max_spp: 256, max_depth: 6, filter: box}
+  render: {size: [320, 240], noise: 1, min_spp: 8, max_spp: 256, max_depth: 6, filter: box, probe_table: off}
   tonemap: {kind: reinhard, exposure: 1.5, white_point: 8, png_bits: 16}
   manipulations:
     - {kind: halo-gain, gain: gain}
