@@ -210,21 +210,30 @@ void integrator(const Renderer& renderer, const Options& o, Rate incoherentRate)
   double coverage = 0;
   for (float a : film.alpha) coverage += a;
   coverage /= double(film.alpha.size());
-  double samples = double(film.stats.samples), rays = double(film.stats.rays);
+  // Samples drawn: pixels whose whole footprint misses the object's bounding sphere are written
+  // without drawing theirs, and do not count.
+  double samples = double(film.stats.samples - film.stats.samplesSkipped),
+         rays = double(film.stats.rays);
   fmt::print(
       "\n2. Integrator, hazy-gloss blob (alpha_w 0.1417, k_n/k 0.5) under venice.exr, 512x512,"
       " {} spp, layers and AOVs on, {} threads (median of 3):\n",
       s.maxSpp, o.threads);
   fmt::print(
       "   {:.2f} s per frame ({:.2f} CPU-s); {:.2f} rays per sample; object covers {:.0f} % of"
-      " pixels\n",
-      t, tc, rays / samples, 100 * coverage);
+      " pixels; {:.1f} M samples drawn ({:.1f} M of pixels that cannot see the object not"
+      " drawn)\n",
+      t, tc, rays / samples, 100 * coverage, samples / 1e6, double(film.stats.samplesSkipped) / 1e6);
   fmt::print("   {:.3f} Msamples/s, {:.3f} Msamples/CPU-s; {:.3f} Mrays/s, {:.3f} Mrays/CPU-s\n",
              samples / t / 1e6, samples / tc / 1e6, rays / t / 1e6, rays / tc / 1e6);
   fmt::print(
       "   samples/s / raw incoherent rays/s: {:.3f} per wall second, {:.3f} per CPU second"
       "   (goal >= 0.5)\n",
       samples / t / incoherentRate.wall, samples / tc / incoherentRate.cpu);
+  const double all = double(film.stats.samples);
+  fmt::print(
+      "   the same counting every pixel's samples, drawn or not (as runs before the skip did):"
+      " {:.3f} per wall second, {:.3f} per CPU second\n",
+      all / t / incoherentRate.wall, all / tc / incoherentRate.cpu);
   fmt::print(
       "   integrator rays/s / raw incoherent rays/s: {:.3f} per wall second, {:.3f} per CPU"
       " second\n",

@@ -36,8 +36,20 @@ Distribution1D::Sample Distribution1D::sample(double u) const {
   // The cell i with cdf[i] <= u < cdf[i + 1]; empty cells (repeated cdf entries) are skipped.
   std::size_t n = m_guide.size();
   auto j = std::size_t(std::clamp(u * double(n), 0.0, double(n - 1)));
-  std::size_t i = m_guide[j];
-  while (i + 1 < n && m_cdf[i + 1] <= u) ++i;
+  // The cell lies between the guide entries of j and j + 1 (the first cell past u); a binary
+  // search there finds what a scan from m_guide[j] finds, without walking the many cells of
+  // a dim stretch of the probe one by one.
+  std::size_t lo = m_guide[j], hi = j + 1 < n ? std::size_t(m_guide[j + 1]) + 1 : n - 1;
+  hi = std::min(hi, n - 1);
+  // Invariant: the answer i (the first with i + 1 == n or cdf[i + 1] > u) lies in [lo, hi].
+  while (lo < hi) {
+    const std::size_t mid = lo + (hi - lo) / 2;
+    if (m_cdf[mid + 1] <= u)
+      lo = mid + 1;
+    else
+      hi = mid;
+  }
+  std::size_t i = lo;
   const float lowerF = m_cdf[i], upperF = m_cdf[i + 1];
   double lower = lowerF, width = double(upperF) - lower;
   double du = width > 0 ? (u - lower) / width : 0.5;

@@ -24,7 +24,10 @@ struct RenderStats {
   double noiseMax = 0;
   double convergedFraction = 0;  // pixels that reached the target before maxSpp
   double seconds = 0;
-  std::uint64_t samples = 0;   // camera samples (paths)
+  std::uint64_t samples = 0;   // camera samples (paths), as the spp image counts them
+  // Of those, the samples of pixels written without drawing them: every ray of their footprint
+  // misses the object's bounding sphere (renderer.md, noise and adaptive sampling).
+  std::uint64_t samplesSkipped = 0;
   std::uint64_t rays = 0;      // rays traced: closest-hit and shadow
   int clampedProbePixels = 0;  // negative light-probe pixels set to 0
 };

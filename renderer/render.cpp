@@ -828,6 +828,8 @@ Film Renderer::renderFrame(int frameIndex, const RenderSettings& settings) const
   std::size_t converged = 0;
   for (std::size_t p = 0; p < pixels; ++p) {
     st.samples += film.spp[p];
+    if (pixelSeesNothing(ctx, int(p % std::size_t(film.width)), int(p / std::size_t(film.width))))
+      st.samplesSkipped += film.spp[p];
     st.sppMin = std::min(st.sppMin, int(film.spp[p]));
     st.sppMax = std::max(st.sppMax, int(film.spp[p]));
     noiseSum += film.noise[p];
