@@ -682,7 +682,11 @@ bool Renderer::usesProbeTable(const RenderSettings& settings) const {
       !m_environment->canSample() ||
       dynamic_cast<const materials::SpatialBsdf*>(m_scene.material.get()))
     return false;
-  if (settings.probeTable == ProbeTable::On) return true;
+  return settingsCallForProbeTable(settings);
+}
+
+bool Renderer::settingsCallForProbeTable(const RenderSettings& settings) {
+  if (settings.probeTable != ProbeTable::Auto) return settings.probeTable == ProbeTable::On;
   return double(settings.width) * settings.height * firstSamples(settings) >= double(1 << 21);
 }
 

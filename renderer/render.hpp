@@ -43,6 +43,9 @@ class Renderer {
   // settings.probeTable On, or Auto with at least 2^21 camera samples in the first pass (a
   // 512 x 512 frame of 16 spp; the table takes a few CPU seconds, shared by all frames).
   bool usesProbeTable(const RenderSettings& settings) const;
+  // The part of that rule that depends on the settings alone: On, or Auto with a large enough
+  // first pass.
+  static bool settingsCallForProbeTable(const RenderSettings& settings);
   // The table, built on first use; null when usesProbeTable(settings) is false.
   const ProbeReflection* probeTable(const RenderSettings& settings) const;
 

@@ -36,6 +36,7 @@ struct RenderCost {
   std::uint64_t channels = 13;
   std::uint64_t geometryBytes = kFixedGeometryBytes;
   std::uint64_t probeTexels = 0;  // light probe
+  bool probeTable = false;        // the renderer builds a probe reflection table for it
   bool rendered = true;
 };
 
@@ -64,7 +65,10 @@ RenderCost costOf(const p::StimulusParams& params, bool preview) {
   // Film channels: R G B A, var.R/G/B, spp, noise, N.x/y/z, Z; three per layer, plus a
   // background layer's three as a margin.
   std::size_t layers = 1;
-  for (const auto& set : makeMaterial(params.material)->layerSets()) layers += set.size();
+  const auto material = makeMaterial(params.material);
+  for (const auto& set : material->layerSets()) layers += set.size();
+  c.probeTable = params.camera.kind == p::CameraKind::Orthographic && material->wardLobes() &&
+                 renderer::Renderer::settingsCallForProbeTable(rs);
   c.channels = 13 + 3 * layers;
   if (params.shape.kind == p::ShapeKind::Mesh)
     c.geometryBytes = 12 * fileBytes(params.shape.file.resolved);
@@ -225,15 +229,20 @@ ShardPlan planShards(const p::Protocol& protocol, const ShardPlanOptions& option
       const std::uint64_t perPixel = c->channels * 4;
       // The probe reflection table's build (renderer/probe_reflection.hpp) is counted as if it
       // overlapped the frames: generous, since it ends before the first frame.
+      // A procedural probe is counted at the size of the shipped ones, 512 x 256.
       const std::uint64_t table =
-          c->probeTexels > 0 ? renderer::ProbeReflection::buildBytes(c->probeTexels, 1) : 0;
+          c->probeTable ? renderer::ProbeReflection::buildBytes(
+                              c->probeTexels > 0 ? c->probeTexels : 512 * 256, 1)
+                        : 0;
       const std::uint64_t held = std::uint64_t(c->poses) * c->pixels * perPixel +
                                  c->pixels * perPixel * 3 + c->geometryBytes + table;
       largestRender = std::max(largestRender, held);
     }
     const int concurrent = std::min<int>(options.jobs, std::max<int>(1, int(costs.size())));
     // The process keeps the probe reflection tables it built, up to the cache's bound.
-    const std::uint64_t tables = largestProbe > 0 ? renderer::ProbeReflection::kCacheBytes : 0;
+    bool anyTable = false;
+    for (const RenderCost* c : costs) anyTable = anyTable || c->probeTable;
+    const std::uint64_t tables = anyTable ? renderer::ProbeReflection::kCacheBytes : 0;
     e.memoryBytes = costs.empty() ? kProcessBytes
                                   : kProcessBytes + largestProbe * 32 + exposureBytes + tables +
                                         std::uint64_t(concurrent) * largestRender;
