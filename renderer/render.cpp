@@ -525,7 +525,8 @@ bool pixelSeesNothing(const FrameContext& ctx, int x, int y) {
 // will take more samples whatever its neighbours found keeps its sums in `kept`, so that the
 // second pass continues them rather than tracing the first samples again.
 std::uint8_t firstPassPixel(const FrameContext& ctx, int x, int y, Film& film,
-                            std::unique_ptr<PixelAccumulator>& kept, std::uint64_t& rays) {
+                            std::unique_ptr<PixelAccumulator>& kept,
+                            std::atomic<std::int64_t>& keepLeft, std::uint64_t& rays) {
   const RenderSettings& settings = *ctx.settings;
   PixelSampler sampler(pixelSeed(ctx, x, y, film.width), settings.sampler);
   PixelAccumulator acc;
@@ -538,7 +539,9 @@ std::uint8_t firstPassPixel(const FrameContext& ctx, int x, int y, Film& film,
   const double noise = acc.noise(settings.display);
   writePixel(ctx, x, y, film, acc, noise);
   if (settings.noiseTarget > 0 &&
-      needsMoreSamples(settings, noise, acc.n, acc.radianceVaries(), acc.coverageVaries(), false))
+      needsMoreSamples(settings, noise, acc.n, acc.radianceVaries(), acc.coverageVaries(),
+                       false) &&
+      keepLeft.fetch_sub(1, std::memory_order_relaxed) > 0)
     kept = std::make_unique<PixelAccumulator>(acc);
   return std::uint8_t((acc.radianceVaries() ? kRadianceVaries : 0) |
                       (acc.coverageVaries() ? kCoverageVaries : 0));
@@ -780,6 +783,9 @@ Film Renderer::renderFrame(int frameIndex, const RenderSettings& settings) const
   // the order in which tiles run.
   std::vector<std::uint8_t> flags(pixels, 0);
   std::vector<std::unique_ptr<PixelAccumulator>> kept(pixels);  // first-pass sums to continue
+  // Which pixels keep theirs depends on the order tiles run in, but not what they write.
+  std::atomic<std::int64_t> keepLeft{
+      std::int64_t(Renderer::kKeptSumsBytes / sizeof(PixelAccumulator))};
   bool adaptive = settings.noiseTarget > 0;
   int tile = settings.tileSize;
   int tilesX = (film.width + tile - 1) / tile, tilesY = (film.height + tile - 1) / tile;
@@ -803,7 +809,7 @@ Film Renderer::renderFrame(int frameIndex, const RenderSettings& settings) const
   };
   auto firstPass = forEachTile([&](int x, int y, std::uint64_t& tileRays) {
     const std::size_t p = std::size_t(y) * film.width + x;
-    flags[p] = firstPassPixel(ctx, x, y, film, kept[p], tileRays);
+    flags[p] = firstPassPixel(ctx, x, y, film, kept[p], keepLeft, tileRays);
   });
   auto secondPass = forEachTile([&](int x, int y, std::uint64_t& tileRays) {
     bool neighbourVaries = false;

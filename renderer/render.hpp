@@ -46,6 +46,9 @@ class Renderer {
   // The part of that rule that depends on the settings alone: On, or Auto with a large enough
   // first pass.
   static bool settingsCallForProbeTable(const RenderSettings& settings);
+  // At most this much memory per frame holds first-pass sums for the second pass to continue;
+  // pixels beyond it trace their first samples again (to the same sums).
+  static constexpr std::uint64_t kKeptSumsBytes = 48ull << 20;
   // The table, built on first use; null when usesProbeTable(settings) is false.
   const ProbeReflection* probeTable(const RenderSettings& settings) const;
 
