@@ -26,8 +26,10 @@ namespace {
 // the real estimate carries the tails on its own, as it carries all light without the table.
 constexpr double kCut = 12;
 // A lobe of roughness α is integrated over cells no wider than this fraction of its spread in
-// ω, √2 α: the midpoint rule's error then stays near 1e-4 of the lobe's value (measured in
-// tests/renderer/probe_reflection_test.cpp).
+// ω, √2 α: the study's narrow and central lobes over half-texel cells, its wide lobes over
+// coarser ones that agree with half-texel cells within 7e-4 (measured in
+// tests/renderer/probe_reflection_test.cpp; with 0.25 the narrow lobe's texel cells differed
+// from half-texel ones by up to 0.45 %).
 constexpr double kCellFraction = 0.15;
 // Node spacing, as a fraction of the narrowest lobe's spread in n, α/√2.
 constexpr double kNodeFraction = 0.25;

@@ -34,8 +34,9 @@ class ProbeReflection {
   static constexpr int kMaxLobes = 4;
 
   // wo: unit view direction (toward the viewer) in the map frame. lobes.alpha.size() must be in
-  // 1..kMaxLobes. Builds the table with all threads of the calling arena (a few CPU seconds
-  // for the set's materials at the shipped probes' 512 x 256).
+  // 1..kMaxLobes. Takes the lobes' tables from the process's cache or builds them with all
+  // threads of the calling arena (about 10 CPU seconds a lobe, on average over the study's, at
+  // the shipped probes' 512 x 256).
   // cellsOnly prepares the probe's cells for integrateAt and builds no table (tests);
   // otherwise the cells are freed once the tables are built (they take about buildBytes at
   // their peak).
