@@ -138,18 +138,10 @@ ProbeReflection::ProbeReflection(const EnvironmentLight& env, const Vec3& wo,
       m_normals[std::size_t(j) * r + i] = normalize(m_s * p + m_t * q + m_wo * z);
     }
 
-  // The cells' level of each lobe depends only on the probe's size.
-  const int baseHeight = 2 * env.height();
+  // The cells' level of each lobe depends only on the probe's size, so it is known (and part
+  // of the cache key) before any cell is built.
   int levels[kMaxLobes];
-  for (int l = 0; l < m_lobeCount; ++l) {
-    const double widest = kCellFraction * std::sqrt(2.0) * m_alpha[l];
-    int level = 0, height = baseHeight;
-    while (height > 8 && core::kPi / ((height + 1) / 2) <= widest) {
-      height = (height + 1) / 2;
-      ++level;
-    }
-    levels[l] = level;
-  }
+  for (int l = 0; l < m_lobeCount; ++l) levels[l] = levelFor(m_alpha[l], 2 * env.height());
   const std::string common =
       fmt::format("{:016x} {}x{} wo {:a} {:a} {:a} {} eta {:a} {:a} {:a} k {:a} {:a} {:a} R {}",
                   env.fingerprint(), env.width(), env.height(), m_wo.x, m_wo.y, m_wo.z,
@@ -175,7 +167,6 @@ ProbeReflection::ProbeReflection(const EnvironmentLight& env, const Vec3& wo,
   }
   if (!any) return;
   buildLevels(env);
-  for (int l = 0; l < m_lobeCount; ++l) APPARATUS_CHECK_EQ(levelFor(m_alpha[l]), levels[l]);
   for (int l = 0; l < m_lobeCount; ++l)
     if (want[l]) prepareLevel(levels[l]);
   std::vector<Rgb> values(std::size_t(r) * r * m_lobeCount);
@@ -201,11 +192,6 @@ std::uint64_t ProbeReflection::buildBytes(std::uint64_t width, std::uint64_t hei
   // level's per-cell values are the largest share.
   const std::uint64_t cells = 4 * width * height;
   return cells * sizeof(Cell) * 4 / 3 + cells * sizeof(Prepared);
-}
-
-std::uint64_t ProbeReflection::bytes() const {
-  return std::uint64_t(m_lobeCount) * m_normals.size() * sizeof(Rgb) +
-         m_normals.size() * sizeof(Vec3) + m_fresnel.size() * sizeof(Rgb);
 }
 
 void ProbeReflection::buildLevels(const EnvironmentLight& env) {
@@ -282,12 +268,14 @@ void ProbeReflection::prepareLevel(int levelIndex) const {
   }
 }
 
-int ProbeReflection::levelFor(double alpha) const {
+int ProbeReflection::levelFor(double alpha, int baseHeight) {
+  // The levels buildLevels makes: heights baseHeight, then halved (rounded up) while above 8.
   const double widest = kCellFraction * std::sqrt(2.0) * alpha;
-  int level = 0;
-  while (level + 1 < int(m_levels.size()) &&
-         core::kPi / m_levels[std::size_t(level) + 1].height <= widest)
+  int level = 0, height = baseHeight;
+  while (height > 8 && core::kPi / ((height + 1) / 2) <= widest) {
+    height = (height + 1) / 2;
     ++level;
+  }
   return level;
 }
 
@@ -391,7 +379,7 @@ void ProbeReflection::integrateAt(const Vec3& n, int level, Rgb* out) const {
   int levels[kMaxLobes];
   bool want[kMaxLobes];
   for (int l = 0; l < m_lobeCount; ++l) {
-    levels[l] = level < 0 ? levelFor(m_alpha[l]) : level;
+    levels[l] = level < 0 ? levelFor(m_alpha[l], m_levels.front().height) : level;
     want[l] = true;
   }
   for (int l = 0; l < m_lobeCount; ++l) prepareLevel(levels[l]);

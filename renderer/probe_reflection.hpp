@@ -45,27 +45,22 @@ class ProbeReflection {
   // The memory the build holds at its peak, for a probe of width x height texels: the cells
   // of every level and the per-cell values of the finest.
   static std::uint64_t buildBytes(std::uint64_t width, std::uint64_t height);
-  // The memory the table keeps.
-  std::uint64_t bytes() const;
 
   int lobeCount() const { return m_lobeCount; }
   int resolution() const { return m_resolution; }
   const Vec3& viewDirection() const { return m_wo; }
   const materials::WardLobes& lobes() const { return m_lobes; }
 
-  // The four nodes around normal n (unit, map frame) and their bilinear weights.
+  // The four nodes around normal n (unit, map frame) and their bilinear weights, or false
+  // where n or a node is within kMinCosView of facing away from the viewer: the
+  // original Ward lobe grows as 1/√(n·wo) toward grazing views, and the difference between a
+  // grazing node's lobe and the surface's own would add variance instead of removing it.
+  static constexpr double kMinCosView = 0.1;
   struct Corners {
     int node[4];
     double weight[4];
   };
-  Corners corners(const Vec3& n) const;
-  // The same, or false where a node is within kMinCosView of facing away from the viewer: the
-  // original Ward lobe grows as 1/√(n·wo) toward grazing views, and the difference between a
-  // grazing node's lobe and the surface's own would add variance instead of removing it.
-  static constexpr double kMinCosView = 0.1;
   bool cornersFacing(const Vec3& n, Corners& out) const;
-  Vec3 nodeNormal(int node) const { return m_normals[std::size_t(node)]; }
-  int nodeCount() const { return m_resolution * m_resolution; }
 
   // T_l(n_j) for unit reflectance, for the lobe of roughness tableAlpha(l).
   const Rgb& table(int lobe, int node) const {
@@ -92,7 +87,8 @@ class ProbeReflection {
   // above); h is the half vector of wo and ω. False where all are zero (out unset).
   bool lobeValues(const Vec3& n, const Vec3& omega, const Vec3& h, double cosThetaD,
                   double* out) const;
-  // F(cosθd), linearly interpolated in a table of 4097 values (within 1e-6 of the exact term).
+  // F(cosθd), linearly interpolated in a table of 4097 values (within 1e-8 of the exact term
+  // for silver; the table and the integrand both use it).
   Rgb fresnel(double cosThetaD) const;
 
   // The table's quadrature at one normal, over the cells of `level` (0 finest; -1: each lobe's
@@ -115,7 +111,10 @@ class ProbeReflection {
     bool lit = false;
   };
   void buildLevels(const EnvironmentLight& env);
-  int levelFor(double alpha) const;
+  // The level of cells a lobe of roughness alpha is integrated over, for a level 0 of
+  // baseHeight rows.
+  static int levelFor(double alpha, int baseHeight);
+  Corners corners(const Vec3& n) const;  // cornersFacing without the test
   void prepareLevel(int level) const;  // not thread-safe: the constructor and integrateAt
   void integrate(const Vec3& n, const int* lobeLevels, const bool* want, Rgb* out) const;
 

@@ -384,6 +384,8 @@ struct PixelAccumulator {
   }
 };
 
+static_assert(sizeof(PixelAccumulator) <= Renderer::kKeptSumsBytesPerPixel);
+
 // Silhouette pixels take at least this many samples before their noise estimate is believed:
 // those whose coverage varies (a few hits, possibly all at grazing angles, say little about
 // the rest of the footprint), and those whose samples all agree while a neighbour's vary

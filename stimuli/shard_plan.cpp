@@ -235,8 +235,9 @@ ShardPlan planShards(const p::Protocol& protocol, const ShardPlanOptions& option
                               c->probeTexels > 0 ? c->probeTexels : 512 * 256, 1)
                         : 0;
       // First-pass sums the renderer keeps for the second pass, at most kKeptSumsBytes.
-      const std::uint64_t kept = std::min<std::uint64_t>(renderer::Renderer::kKeptSumsBytes,
-                                                         c->pixels * 700);
+      const std::uint64_t kept =
+          std::min(renderer::Renderer::kKeptSumsBytes,
+                   c->pixels * renderer::Renderer::kKeptSumsBytesPerPixel);
       const std::uint64_t held = std::uint64_t(c->poses) * c->pixels * perPixel +
                                  c->pixels * perPixel * 3 + c->geometryBytes + table + kept;
       largestRender = std::max(largestRender, held);
