@@ -76,6 +76,8 @@ void expandEach(const Protocol& protocol, const std::function<void(const Stimulu
     spec.protocolHash = protocol.hash;
     spec.index = std::size_t(w.index());
     spec.stimulus = protocol.stimuli.base;
+    // What the noise target is measured over: the frames as the experiment shows them.
+    spec.stimulus.render.shownOver = protocol.display.background;
     evaluator.apply(w.levels(), spec.stimulus, &failures);
     evaluator.check(spec.stimulus, &w.levels(), &failures);
     if (!failures.empty()) {

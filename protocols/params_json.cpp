@@ -130,6 +130,7 @@ json renderJson(const RenderSpec& r) {
   // Written only when set, so that the canonical form (and with it every stimulus id and
   // render key) of a protocol that does not mention it stays what it was.
   if (r.probeTable != ProbeTableUse::Auto) j["probe_table"] = toString(r.probeTable);
+  if (r.shownOver != RenderSpec{}.shownOver) j["shown_over"] = num(r.shownOver);
   return j;
 }
 
@@ -451,6 +452,10 @@ StimulusParams stimulusParamsFromJson(const json& j, const std::string& w) {
   p.render.maxDepth = getInt(r, "max_depth", w);
   p.render.filter = getEnum<PixelFilter>(r, "filter", w);
   if (r.contains("probe_table")) p.render.probeTable = getEnum<ProbeTableUse>(r, "probe_table", w);
+  if (r.contains("shown_over")) {
+    p.render.shownOver = getNum(r, "shown_over", w);
+    if (!(p.render.shownOver >= 0 && p.render.shownOver <= 1)) bad(w, "'shown_over' is outside [0, 1]");
+  }
   return p;
 }
 

@@ -202,6 +202,10 @@ struct RenderSpec {
   int maxDepth = 8;           // path length limit, [1, 64]
   PixelFilter filter = PixelFilter::Tent;
   ProbeTableUse probeTable = ProbeTableUse::Auto;
+  // Not a key of its own: the display value of the background the frames are shown over
+  // (the protocol's display.background, copied here by expand()), over which the noise
+  // target is measured. [0, 1]
+  double shownOver = 0.5;
   bool operator==(const RenderSpec&) const = default;
 };
 

@@ -56,6 +56,22 @@ double DisplayTransform::slope(double linear) const {
   return exposure * toneSlope(tone, x) * curveSlope(curve, std::max(0.0, t));
 }
 
+double DisplayTransform::inverse(double display) const {
+  display = std::clamp(display, 0.0, 1.0);
+  if (display <= 0) return 0;
+  // apply() is continuous and non-decreasing: bracket, then bisect to double precision.
+  double lo = 0, hi = 1 / exposure;
+  for (int i = 0; i < 200 && apply(hi) < display - 1e-9; ++i) {
+    lo = hi;
+    hi *= 2;
+  }
+  for (int i = 0; i < 200 && hi - lo > 1e-15 * hi; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (apply(mid) < display ? lo : hi) = mid;
+  }
+  return hi;
+}
+
 std::optional<ToneOperator> parseToneOperator(std::string_view name) {
   if (name == "clip" || name == "none" || name == "linear") return ToneOperator::Clip;
   if (name == "reinhard") return ToneOperator::Reinhard;

@@ -29,6 +29,9 @@ struct DisplayTransform {
   double apply(double linear) const;
   // d apply / d linear (0 where clipped).
   double slope(double linear) const;
+  // The smallest radiance whose display value is `display` (in [0, 1]); where the transform
+  // never reaches it (a Reinhard curve's 1), the radiance at which it comes within 1e-9.
+  double inverse(double display) const;
 };
 
 std::optional<ToneOperator> parseToneOperator(std::string_view name);

@@ -68,6 +68,9 @@ struct FrameContext {
   // The weight of each of its lobes (reflectance included) in the beauty image and each layer.
   double probeBeauty[ProbeReflection::kMaxLobes] = {};
   double probeLayers[kMaxLayers][ProbeReflection::kMaxLobes] = {};
+  // The radiance that displays as the background a transparent frame is shown over
+  // (RenderSettings::shownOver): noise is measured with misses counted as it.
+  double shownUnder = 0;
 };
 
 // The result of one camera sample.
@@ -156,6 +159,11 @@ void tracePath(const FrameContext& ctx, PixelSampler& sampler, double rasterX, d
   };
 
   bool leftObject = false;  // the ray left the last vertex through a clear side
+  // The probe's radiance and density in the direction of `ray`, when the first bounce's
+  // control variate already looked them up (for the ray's escape, found again bit for bit).
+  bool escapeKnown = false;
+  Rgb escapeRadiance;
+  double escapePdf = 0;
   for (int vertex = 0;; ++vertex) {
     SurfaceHit hit;
     bool found;
@@ -178,8 +186,8 @@ void tracePath(const FrameContext& ctx, PixelSampler& sampler, double rasterX, d
         }
         return;
       }
-      double lightPdf = 0;
-      Rgb le = env.evalWithPdf(m, lightPdf);
+      double lightPdf = escapePdf;
+      Rgb le = escapeKnown ? escapeRadiance : env.evalWithPdf(m, lightPdf);
       if (!isBlack(le)) {
         double w = env.canSample() ? powerHeuristic(previousPdf, lightPdf) : 1.0;
         // The escaping direction was sampled at vertex - 1; its layer split is the
@@ -189,6 +197,7 @@ void tracePath(const FrameContext& ctx, PixelSampler& sampler, double rasterX, d
       return;
     }
     if (vertex >= settings.maxDepth) return;
+    escapeKnown = false;  // a new ray leaves from here
 
     Vec3 wo = -ray.dir;
     Vec3 ng = hit.geometricNormal, ns = hit.shadingNormal;
@@ -289,6 +298,9 @@ void tracePath(const FrameContext& ctx, PixelSampler& sampler, double rasterX, d
       if (probe->integrand(corners, m, probeValues)) {
         double lightPdf = 0;
         Rgb radiance = env.evalWithPdf(m, lightPdf);
+        escapeKnown = true;
+        escapeRadiance = radiance;
+        escapePdf = lightPdf;
         for (int l = 0; l < probe->lobeCount(); ++l) probeValues[l] = probeValues[l] * radiance;
         addProbeTerm(ctx, probeValues, -powerHeuristic(bs->pdf, lightPdf) / bs->pdf, out);
       }
@@ -338,7 +350,8 @@ struct PixelAccumulator {
   double depth = 0;
   double layers[kMaxLayers][3] = {};
   double block[kBlocks][3] = {};
-  std::uint32_t blockSize = 1;  // samples per block
+  std::uint32_t blockHits[kBlocks] = {};  // samples of each block that hit the object
+  std::uint32_t blockSize = 1;            // samples per block
   std::uint32_t n = 0;
 
   double mean(int c) const { return sum[c] / n; }
@@ -355,31 +368,47 @@ struct PixelAccumulator {
 
   // Variance of the pixel mean: from the block means when every block is complete (and
   // holds more than one sample), else the i.i.d. estimate.
-  double varianceOfMean(int c) const {
+  double varianceOfMean(int c) const { return shownVarianceOfMean(c, 0.0); }
+
+  // The same for the pixel as shown over a background of radiance `under` (in every channel):
+  // each sample that missed the object counts as `under` instead of 0.
+  double shownMean(int c, double under) const { return (sum[c] + (n - hits) * under) / n; }
+  double shownVarianceOfMean(int c, double under) const {
     if (n < 2) return 0;
-    if (!blocksComplete()) return sampleVariance(c) / n;
-    double m = mean(c), ss = 0;
+    const double m = shownMean(c, under);
+    if (!blocksComplete()) {
+      const double misses = n - hits;
+      const double sumV = sum[c] + misses * under, sumV2 = sumSq[c] + misses * under * under;
+      return std::max(0.0, (sumV2 - sumV * m) / (n - 1)) / n;
+    }
+    double ss = 0;
     for (int b = 0; b < kBlocks; ++b) {
-      double d = block[b][c] / blockSize - m;
+      const double d = (block[b][c] + double(blockSize - blockHits[b]) * under) / blockSize - m;
       ss += d * d;
     }
     return ss / (kBlocks * (kBlocks - 1));
   }
-  // Standard error of the display value in 8-bit code values, the worst channel.
-  double noise(const DisplayTransform& display) const {
+  // Standard error of the display value in 8-bit code values, the worst channel, of the pixel
+  // as shown over a background of radiance `under` (0: over black).
+  double noise(const DisplayTransform& display, double under) const {
     if (n < 2) return std::numeric_limits<double>::infinity();
     double worst = 0;
     for (int c = 0; c < 3; ++c)
-      worst = std::max(worst, 255.0 * display.slope(mean(c)) * std::sqrt(varianceOfMean(c)));
+      worst = std::max(worst, 255.0 * display.slope(shownMean(c, under)) *
+                                  std::sqrt(shownVarianceOfMean(c, under)));
     return worst;
   }
   // Before the count doubles: pairs of blocks merge into the first half, the second half
   // empties for the new samples.
   void doubleBlocks() {
-    for (int b = 0; b < kBlocks / 2; ++b)
+    for (int b = 0; b < kBlocks / 2; ++b) {
       for (int c = 0; c < 3; ++c) block[b][c] = block[2 * b][c] + block[2 * b + 1][c];
-    for (int b = kBlocks / 2; b < kBlocks; ++b)
+      blockHits[b] = blockHits[2 * b] + blockHits[2 * b + 1];
+    }
+    for (int b = kBlocks / 2; b < kBlocks; ++b) {
       for (int c = 0; c < 3; ++c) block[b][c] = 0;
+      blockHits[b] = 0;
+    }
     blockSize *= 2;
   }
 };
@@ -465,6 +494,7 @@ void samplePixel(const FrameContext& ctx, PixelSampler& sampler, int x, int y,
       }
       if (s.hit) {
         acc.hits += 1;
+        acc.blockHits[b] += 1;
         for (int c = 0; c < 3; ++c) acc.normal[c] += s.normal[c];
         acc.depth += s.depth;
       }
@@ -538,7 +568,7 @@ std::uint8_t firstPassPixel(const FrameContext& ctx, int x, int y, Film& film,
     acc.n = first;  // zeros, as drawing them would give
   else
     samplePixel(ctx, sampler, x, y, acc, first, rays);
-  const double noise = acc.noise(settings.display);
+  const double noise = acc.noise(settings.display, ctx.shownUnder);
   writePixel(ctx, x, y, film, acc, noise);
   if (settings.noiseTarget > 0 &&
       needsMoreSamples(settings, noise, acc.n, acc.radianceVaries(), acc.coverageVaries(),
@@ -572,7 +602,7 @@ void secondPassPixel(const FrameContext& ctx, int x, int y, Film& film, std::uin
     PixelAccumulator acc;
     acc.n = first;
     while (needsMore(0.0, acc.n, false, false)) acc.n = std::min(2 * acc.n, maxSpp);
-    writePixel(ctx, x, y, film, acc, acc.noise(settings.display));
+    writePixel(ctx, x, y, film, acc, acc.noise(settings.display, ctx.shownUnder));
     return;
   }
   PixelSampler sampler(pixelSeed(ctx, x, y, film.width), settings.sampler);
@@ -582,11 +612,11 @@ void secondPassPixel(const FrameContext& ctx, int x, int y, Film& film, std::uin
     acc.blockSize = std::max<std::uint32_t>(1, first / kBlocks);
     samplePixel(ctx, sampler, x, y, acc, first, rays);
   }
-  double noise = acc.noise(settings.display);
+  double noise = acc.noise(settings.display, ctx.shownUnder);
   while (needsMore(noise, acc.n, acc.radianceVaries(), acc.coverageVaries())) {
     if (acc.n == kBlocks * acc.blockSize) acc.doubleBlocks();
     samplePixel(ctx, sampler, x, y, acc, std::min(2 * acc.n, maxSpp), rays);
-    noise = acc.noise(settings.display);
+    noise = acc.noise(settings.display, ctx.shownUnder);
   }
   writePixel(ctx, x, y, film, acc, noise);
 }
@@ -604,6 +634,7 @@ void validateSettings(const RenderSettings& s) {
   if (s.maxDepth < 1 || s.maxDepth > 64) bad("maxDepth", "must be in 1..64");
   if (s.rouletteDepth < 1) bad("rouletteDepth", "must be at least 1");
   if (!std::isfinite(s.noiseTarget)) bad("noiseTarget", "must be finite");
+  if (!(s.shownOver >= 0 && s.shownOver <= 1)) bad("shownOver", "must be in [0, 1]");
   if (!(s.display.exposure > 0) || !std::isfinite(s.display.exposure))
     bad("exposure", "must be finite and > 0");
   if (s.filter == PixelFilter::Tent && !(s.filterRadius > 0 && s.filterRadius <= 4))
@@ -739,6 +770,8 @@ Film Renderer::renderFrame(int frameIndex, const RenderSettings& settings) const
                    0,
                    false,
                    core::deriveSeed(settings.seed, fmt::format("renderer/frame/{}", frameIndex))};
+  if (settings.background == Background::Transparent)
+    ctx.shownUnder = settings.display.inverse(settings.shownOver);
   prepareFor(settings);
   SurfaceParametrization surface(m_scene.shape, m_scene.pose);
   ctx.spatial = dynamic_cast<const materials::SpatialBsdf*>(m_scene.material.get());

@@ -36,6 +36,11 @@ struct RenderSettings {
 
   DisplayTransform display;  // defines the space in which noise is measured
   double noiseTarget = 0.5;  // standard error in 8-bit code values; <= 0 samples maxSpp
+  // The display value, in [0, 1], of the background a transparent frame is shown over (the
+  // experiment composites it there, experiments/gl_stimulus_pass.cpp). Noise is measured on
+  // the pixel as shown: each sample that misses the object counts as the radiance that
+  // displays as this value. 0 measures it over black, on the premultiplied pixel.
+  double shownOver = 0;
   int minSpp = 16;
   int maxSpp = 1024;
   SamplerKind sampler = SamplerKind::Sobol;

@@ -145,6 +145,7 @@ renderer::RenderSettings makeRenderSettings(const p::RenderSpec& render,
                  : render.probeTable == p::ProbeTableUse::Off ? renderer::ProbeTable::Off
                                                               : renderer::ProbeTable::Auto;
   s.display = display;
+  s.shownOver = render.shownOver;
   s.seed = seed;
   if (preview) {
     s.width = std::max(32, render.width / 4);

@@ -335,6 +335,25 @@ TEST_CASE("resolved parameters round-trip through JSON", "[protocols][json]") {
   }
   Protocol hazy = load(sourcePath("protocols/hazy-gloss-rating.yaml"), testOptions());
   CHECK_FALSE(expand(hazy).front().params["stimulus"]["render"].contains("probe_table"));
+  // The display's background is what the noise target is measured over: every stimulus takes
+  // it, and it enters the canonical form (and the ids) only when it is not the default grey.
+  const std::vector<StimulusSpec> grey = expand(hazy);
+  CHECK(grey.front().stimulus.render.shownOver == 0.5);
+  CHECK_FALSE(grey.front().params["stimulus"]["render"].contains("shown_over"));
+  hazy.display.background = 0.25;
+  const std::vector<StimulusSpec> darker = expand(hazy);
+  REQUIRE(darker.size() == grey.size());
+  for (std::size_t i = 0; i < darker.size(); ++i) {
+    CHECK(darker[i].stimulus.render.shownOver == 0.25);
+    CHECK(darker[i].params["stimulus"]["render"].value("shown_over", -1.0) == 0.25);
+    CHECK(darker[i].id != grey[i].id);
+    const StimulusParams back = stimulusParamsFromJson(darker[i].params["stimulus"], darker[i].id);
+    CHECK(back.render.shownOver == 0.25);
+    CHECK(toJson(back).dump() == darker[i].params["stimulus"].dump());
+  }
+  nlohmann::json outside = darker.front().params["stimulus"];
+  outside["render"]["shown_over"] = 1.5;
+  CHECK_THROWS_AS(stimulusParamsFromJson(outside, "x"), core::Error);
 }
 
 TEST_CASE("2AFC pairs follow the protocol's reference rule", "[protocols][pairs]") {

@@ -440,6 +440,114 @@ TEST_CASE("adaptive sampling reaches the noise target and its noise estimate is 
   CHECK(sobol < 1.3);
 }
 
+TEST_CASE("noise is measured on the pixel as shown over the background",
+          "[renderer][render][adaptive]") {
+  // A black object: every sample is 0, hit or miss. Over black nothing varies; over grey the
+  // misses show the grey and the hits black, so only pixels the object covers in part vary.
+  Scene black;
+  black.shape = SphereShape{};
+  black.material = std::make_shared<materials::Lambertian>(Rgb{0, 0, 0});
+  RenderSettings s = smallSettings(24, 64);
+  s.shownOver = 0;
+  Film overBlack = render(black, s);
+  for (float n : overBlack.noise) CHECK(n == 0);
+  s.shownOver = 0.5;
+  Film overGrey = render(black, s);
+  int partial = 0;
+  for (std::size_t p = 0; p < overGrey.noise.size(); ++p) {
+    const float a = overGrey.alpha[p];
+    if (a > 0 && a < 1) {
+      ++partial;
+      CHECK(overGrey.noise[p] > 0);
+    } else {
+      CHECK(overGrey.noise[p] == 0);
+    }
+  }
+  CHECK(partial > 20);
+  CHECK(same(overBlack.rgb, overGrey.rgb));  // what is measured changes, not the image
+
+  // A glossy blob under the probe, adaptively sampled over black and over grey: a pixel whose
+  // every sample hit the object is the same either way (its samples, count and noise); the
+  // object's edge takes fewer samples over grey, where coverage shows less.
+  Scene blob;
+  blob.shape = BlobShape{1, 0.3, 3, 5};
+  blob.material = hazyGloss(0.2, 0.5);
+  blob.lighting = EnvironmentMapLight{venicePath(), nullptr, 0, 1};
+  RenderSettings a;
+  a.width = a.height = 24;
+  a.noiseTarget = 1.0;
+  a.minSpp = 16;
+  a.maxSpp = 1024;
+  a.threads = 2;
+  a.shownOver = 0;
+  Film darkFilm = render(blob, a);
+  a.shownOver = 0.5;
+  Film greyFilm = render(blob, a);
+  double edgeSamplesDark = 0, edgeSamplesGrey = 0;
+  int full = 0;
+  for (std::size_t p = 0; p < darkFilm.alpha.size(); ++p) {
+    if (darkFilm.alpha[p] == 1 && greyFilm.alpha[p] == 1) {
+      ++full;
+      CHECK(darkFilm.spp[p] == greyFilm.spp[p]);
+      CHECK(darkFilm.noise[p] == greyFilm.noise[p]);
+      for (int c = 0; c < 3; ++c) CHECK(darkFilm.rgb[3 * p + c] == greyFilm.rgb[3 * p + c]);
+    } else if (darkFilm.alpha[p] > 0 || greyFilm.alpha[p] > 0) {
+      edgeSamplesDark += darkFilm.spp[p];
+      edgeSamplesGrey += greyFilm.spp[p];
+    }
+  }
+  CAPTURE(full, edgeSamplesDark, edgeSamplesGrey);
+  CHECK(full > 100);
+  CHECK(edgeSamplesGrey < edgeSamplesDark);
+
+  // The estimate is honest where coverage varies: the spread of the shown display values over
+  // independent renders against the reported noise, at the object's edge.
+  RenderSettings f = smallSettings(24, 256);
+  f.shownOver = 0.5;
+  const double under = f.display.inverse(f.shownOver);
+  const int runs = 6;
+  std::vector<std::vector<double>> code(runs);
+  std::vector<std::size_t> edge;
+  double reported = 0;
+  for (int r = 0; r < runs; ++r) {
+    f.seed = 200 + r;
+    Film film = render(blob, f);
+    if (r == 0)
+      for (std::size_t p = 0; p < film.alpha.size(); ++p)
+        if (film.alpha[p] > 0.05 && film.alpha[p] < 0.95) edge.push_back(p);
+    for (std::size_t p : edge) {
+      for (int c = 0; c < 3; ++c)
+        code[r].push_back(255 * f.display.apply(film.rgb[3 * p + c] + (1 - film.alpha[p]) * under));
+      reported += double(film.noise[p]) * film.noise[p] / runs;
+    }
+  }
+  REQUIRE(edge.size() > 20);
+  double spread = 0;
+  for (std::size_t i = 0; i < code[0].size(); ++i) {
+    double mean = 0, sq = 0;
+    for (int r = 0; r < runs; ++r) mean += code[r][i] / runs;
+    for (int r = 0; r < runs; ++r) sq += (code[r][i] - mean) * (code[r][i] - mean);
+    spread += sq / (runs - 1);
+  }
+  // reported is the worst channel's, summed over pixels; spread sums all three channels.
+  const double ratio = std::sqrt(spread / 3 / reported);
+  CAPTURE(edge.size(), ratio);
+  CHECK(ratio > 0.4);
+  CHECK(ratio < 1.3);
+}
+
+TEST_CASE("display transform inverse finds the radiance of a display value", "[renderer][render]") {
+  for (ToneOperator tone : {ToneOperator::Clip, ToneOperator::Reinhard, ToneOperator::Filmic})
+    for (TransferCurve curve : {TransferCurve::Linear, TransferCurve::Srgb}) {
+      DisplayTransform t{0.93, tone, curve};
+      CHECK(t.inverse(0) == 0);
+      for (double v : {0.01, 0.2, 0.5, 0.9})
+        CHECK(t.apply(t.inverse(v)) == Approx(v).margin(1e-9));
+    }
+  DisplayTransform srgb{2.0, ToneOperator::Clip, TransferCurve::Srgb};
+  CHECK(srgb.inverse(0.5) == Approx(0.21404 / 2).epsilon(1e-4));
+}
+
 TEST_CASE("display transform slopes match finite differences", "[renderer][render]") {
   for (ToneOperator tone : {ToneOperator::Clip, ToneOperator::Reinhard, ToneOperator::Filmic})
     for (TransferCurve curve : {TransferCurve::Linear, TransferCurve::Srgb}) {

@@ -252,3 +252,13 @@ TEST_CASE("render.probe_table reaches the renderer's settings", "[stimuli][rende
   CHECK(stimuli::makeRenderSettings(spec, display, 1, false).probeTable == renderer::ProbeTable::Off);
   CHECK(stimuli::makeRenderSettings(spec, display, 1, true).probeTable == renderer::ProbeTable::Off);
 }
+
+TEST_CASE("the display's background reaches the renderer as what noise is measured over",
+          "[stimuli][render]") {
+  protocols::RenderSpec spec;
+  const renderer::DisplayTransform display;
+  CHECK(stimuli::makeRenderSettings(spec, display, 1, false).shownOver == 0.5);
+  spec.shownOver = 0.2;
+  CHECK(stimuli::makeRenderSettings(spec, display, 1, false).shownOver == 0.2);
+  CHECK(stimuli::makeRenderSettings(spec, display, 1, true).shownOver == 0.2);
+}
