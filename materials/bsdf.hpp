@@ -45,6 +45,21 @@ class Bsdf {
   virtual std::optional<BsdfSample> sample(const Vec3& wo, double u1, double u2,
                                            double uLobe) const = 0;
 
+  // What sample() draws before it discards a direction at or below the surface, for an
+  // estimator of a function that is not zero there (the renderer's control variate, whose
+  // nodes' hemispheres differ slightly from the surface's): drawnDirection gives the direction
+  // sample() draws from the same numbers, on either side of the surface (nothing when it draws
+  // none), and drawnPdf the density of such draws over the whole sphere, equal to pdf() above
+  // the surface. The defaults draw nothing below it.
+  virtual std::optional<Vec3> drawnDirection(const Vec3& wo, double u1, double u2,
+                                             double uLobe) const {
+    auto s = sample(wo, u1, u2, uLobe);
+    return s ? std::optional<Vec3>(s->wi) : std::nullopt;
+  }
+  virtual double drawnPdf(const Vec3& wo, const Vec3& wi) const {
+    return wi.z > 0 ? pdf(wo, wi) : 0.0;
+  }
+
   // The model as isotropic Ward lobes under one Fresnel factor (materials/ward_lobes.hpp), for
   // a renderer that integrates the lobes against distant light one by one; null for a model
   // that is not of that form. The description must give exactly eval() and the layer parts.

@@ -45,16 +45,44 @@ class WardMixtureSampler {
   // Draws wi: uLobe picks the component, (u1, u2) the direction. Nothing when the drawn
   // direction is below the surface.
   std::optional<Vec3> sampleDirection(const Vec3& wo, double u1, double u2, double uLobe) const {
+    auto wi = drawnDirection(wo, u1, u2, uLobe);
+    if (!wi || wi->z <= 0) return std::nullopt;
+    return wi;
+  }
+
+  // The direction sampleDirection draws from the same numbers before it discards one below
+  // the surface (nothing when the half vector faces away from wo), and the density of such
+  // draws over the whole sphere: pdf(g, wi) above the surface, the lobes' reflections below.
+  std::optional<Vec3> drawnDirection(const Vec3& wo, double u1, double u2, double uLobe) const {
     double cdf = 0;
     for (int i = 0; i < m_count; ++i) {
       cdf += m_weight[i];
       if (uLobe < cdf || (i == m_count - 1 && m_diffuse == 0)) {
-        return reflectAbout(wo, sampleWardHalfVector(u1, u2, m_alpha[i], m_alpha[i]));
+        const Vec3 h = sampleWardHalfVector(u1, u2, m_alpha[i], m_alpha[i]);
+        const double d = core::dot(wo, h);
+        if (d <= 0) return std::nullopt;
+        return h * (2 * d) - wo;
       }
     }
     Vec3 wi = sampleCosineHemisphere(u1, u2);
     if (wi.z <= 0) return std::nullopt;
     return wi;
+  }
+  double drawnPdfBelow(const Vec3& wo, const Vec3& wi) const {
+    const Vec3 sum = wo + wi;
+    const double len2 = core::dot(sum, sum);
+    if (!(len2 > 0)) return 0;
+    const Vec3 h = sum / std::sqrt(len2);
+    const double cz = h.z, d = core::dot(h, wo);
+    if (!(cz > 0 && d > 0)) return 0;
+    const double tan2 = (h.x * h.x + h.y * h.y) / (cz * cz);
+    const double factor = 1.0 / (4 * core::kPi * cz * cz * cz * d);
+    double p = 0;
+    for (int i = 0; i < m_count; ++i) {
+      const double inv2 = 1.0 / (m_alpha[i] * m_alpha[i]);
+      p += m_weight[i] * inv2 * expNegative(tan2 * inv2) * factor;
+    }
+    return p;
   }
 
   int lobeCount() const { return m_count; }

@@ -38,6 +38,17 @@ class WardMixtureBsdf : public Bsdf {
     return sampleWithLayers(wo, u1, u2, uLobe, {}, {});
   }
 
+  std::optional<Vec3> drawnDirection(const Vec3& wo, double u1, double u2,
+                                     double uLobe) const override {
+    if (wo.z <= 0) return std::nullopt;
+    return m_sampler.drawnDirection(wo, u1, u2, uLobe);
+  }
+
+  double drawnPdf(const Vec3& wo, const Vec3& wi) const override {
+    if (wo.z <= 0) return 0;
+    return wi.z > 0 ? pdf(wo, wi) : m_sampler.drawnPdfBelow(wo, wi);
+  }
+
   void evalLayerSets(const Vec3& wo, const Vec3& wi, std::span<const int> setSizes,
                      std::span<Rgb> out) const override {
     auto g = wardGeometry(wo, wi, m_variant);

@@ -52,10 +52,13 @@ class ProbeReflection {
   const materials::WardLobes& lobes() const { return m_lobes; }
 
   // The four nodes around normal n (unit, map frame) and their bilinear weights, or false
-  // where n or a node is within kMinCosView of facing away from the viewer: the
-  // original Ward lobe grows as 1/√(n·wo) toward grazing views, and the difference between a
-  // grazing node's lobe and the surface's own would add variance instead of removing it.
-  static constexpr double kMinCosView = 0.1;
+  // where n or a node is within kMinCosView of facing away from the viewer (the original Ward
+  // lobe grows as 1/√(n·wo) there). Near grazing views a node's lobe reaches a little below
+  // the surface's own horizon; the renderer's BSDF sample covers that sliver with its draws
+  // below the surface (Bsdf::drawnDirection), without which the light samples alone covered
+  // it, with rare, very large values (at 0.03 a silhouette pixel ended negative at a noise of
+  // 102 code values; the limit was 0.1 until the sliver was covered).
+  static constexpr double kMinCosView = 0.01;
   struct Corners {
     int node[4];
     double weight[4];

@@ -275,8 +275,10 @@ void tracePath(const FrameContext& ctx, PixelSampler& sampler, double rasterX, d
               }
             }
           }
-        } else if (probe && wiLocal.z > 0) {
-          bsdfPdf = bsdf.pdf(woLocal, wiLocal);  // the BSDF sample can draw this direction
+        } else if (probe) {
+          // The BSDF sample's estimate of the control variate covers this direction too, with
+          // the draws it discards below the surface (the nodes' lobes reach there).
+          bsdfPdf = bsdf.drawnPdf(woLocal, wiLocal);
         }
         if (probe && probe->integrand(corners, ls->dir, probeValues)) {
           if (!haveRadiance) radiance = env.radiance(*ls);
@@ -291,6 +293,22 @@ void tracePath(const FrameContext& ctx, PixelSampler& sampler, double rasterX, d
     sampler.next3D(bu1, bu2, lobeU);
     double rouletteU = sampler.next1D();
     auto bs = bsdf.sampleWithLayers(woLocal, bu1, bu2, lobeU, setSizes, layerParts);
+    if (!bs && probe) {
+      // A draw below the surface ends the path, but it still estimates the control variate,
+      // whose node lobes reach a little below the surface's horizon: without it the light
+      // samples alone would cover that sliver, with rare and very large values at grazing views.
+      if (auto drawn = bsdf.drawnDirection(woLocal, bu1, bu2, lobeU); drawn && drawn->z <= 0) {
+        const double drawnPdf = bsdf.drawnPdf(woLocal, *drawn);
+        const Vec3 m = ctx.toMap * frame.toWorld(*drawn);
+        if (drawnPdf > 0 && probe->integrand(corners, m, probeValues)) {
+          double lightPdf = 0;
+          const Rgb radiance = env.evalWithPdf(m, lightPdf);
+          for (int l = 0; l < probe->lobeCount(); ++l) probeValues[l] = probeValues[l] * radiance;
+          addProbeTerm(ctx, probeValues, -powerHeuristic(drawnPdf, lightPdf) / drawnPdf, out);
+        }
+      }
+      return;
+    }
     if (!bs || !(bs->pdf > 0) || bs->wi.z <= 0) return;
     Vec3 wi = frame.toWorld(bs->wi);
     if (probe) {
@@ -530,14 +548,19 @@ void writePixel(const FrameContext& ctx, int x, int y, Film& film, const PixelAc
       film.layers[ctx.layerCount].rgb[3 * p + c] = float(acc.background[c] * inv);
 }
 
-// Whether a pixel with this noise, count and variation takes more samples. A pixel whose own
-// samples all agree takes at least kEdgeSpp when a neighbour's vary (neighbourVaries).
+// Whether a pixel with this noise, count and variation takes more samples. neighbours: the
+// PixelFlags of its eight neighbours' first passes, or-ed together. A silhouette pixel takes at
+// least kEdgeSpp: one whose coverage varies; one whose samples all agree while a neighbour's
+// do not; and one next to a pixel whose coverage varies (its samples may all have hit where
+// the object covers most but not all of its footprint, and a control variate can make their
+// shading agree to within the target after the first pass).
 bool needsMoreSamples(const RenderSettings& settings, double noise, std::uint32_t n,
-                      bool radianceVaries, bool coverageVaries, bool neighbourVaries) {
+                      bool radianceVaries, bool coverageVaries, std::uint8_t neighbours) {
   const auto maxSpp = std::uint32_t(settings.maxSpp);
   if (n >= maxSpp) return false;
   if (noise > settings.noiseTarget) return true;
-  bool edge = coverageVaries || (neighbourVaries && !radianceVaries);
+  const bool edge = coverageVaries || (neighbours & kCoverageVaries) ||
+                    (neighbours != 0 && !radianceVaries);
   return edge && n < std::min(kEdgeSpp, maxSpp);
 }
 
@@ -571,8 +594,7 @@ std::uint8_t firstPassPixel(const FrameContext& ctx, int x, int y, Film& film,
   const double noise = acc.noise(settings.display, ctx.shownUnder);
   writePixel(ctx, x, y, film, acc, noise);
   if (settings.noiseTarget > 0 &&
-      needsMoreSamples(settings, noise, acc.n, acc.radianceVaries(), acc.coverageVaries(),
-                       false) &&
+      needsMoreSamples(settings, noise, acc.n, acc.radianceVaries(), acc.coverageVaries(), 0) &&
       keepLeft.fetch_sub(1, std::memory_order_relaxed) > 0)
     kept = std::make_unique<PixelAccumulator>(acc);
   return std::uint8_t((acc.radianceVaries() ? kRadianceVaries : 0) |
@@ -586,14 +608,14 @@ std::uint8_t firstPassPixel(const FrameContext& ctx, int x, int y, Film& film,
 // until the noise target is met, or maxSpp. Either way the pixel's sums are the same, to the
 // bit.
 void secondPassPixel(const FrameContext& ctx, int x, int y, Film& film, std::uint8_t flags,
-                     bool neighbourVaries, std::unique_ptr<PixelAccumulator> kept,
+                     std::uint8_t neighbours, std::unique_ptr<PixelAccumulator> kept,
                      std::uint64_t& rays) {
   const RenderSettings& settings = *ctx.settings;
   auto maxSpp = std::uint32_t(settings.maxSpp);
   std::size_t p = std::size_t(y) * film.width + x;
   std::uint32_t first = firstSamples(settings);
   auto needsMore = [&](double noise, std::uint32_t n, bool radianceVaries, bool coverageVaries) {
-    return needsMoreSamples(settings, noise, n, radianceVaries, coverageVaries, neighbourVaries);
+    return needsMoreSamples(settings, noise, n, radianceVaries, coverageVaries, neighbours);
   };
   // Decide from what the first pass found, without tracing.
   if (!needsMore(film.noise[p], first, flags & kRadianceVaries, flags & kCoverageVaries)) return;
@@ -847,15 +869,15 @@ Film Renderer::renderFrame(int frameIndex, const RenderSettings& settings) const
     flags[p] = firstPassPixel(ctx, x, y, film, kept[p], keepLeft, tileRays);
   });
   auto secondPass = forEachTile([&](int x, int y, std::uint64_t& tileRays) {
-    bool neighbourVaries = false;
+    std::uint8_t neighbours = 0;
     for (int dy = -1; dy <= 1; ++dy)
       for (int dx = -1; dx <= 1; ++dx) {
         int qx = x + dx, qy = y + dy;
         if ((dx || dy) && qx >= 0 && qy >= 0 && qx < film.width && qy < film.height)
-          neighbourVaries = neighbourVaries || flags[std::size_t(qy) * film.width + qx] != 0;
+          neighbours |= flags[std::size_t(qy) * film.width + qx];
       }
     std::size_t p = std::size_t(y) * film.width + x;
-    secondPassPixel(ctx, x, y, film, flags[p], neighbourVaries, std::move(kept[p]), tileRays);
+    secondPassPixel(ctx, x, y, film, flags[p], neighbours, std::move(kept[p]), tileRays);
   });
   int threads = settings.threads > 0 ? settings.threads : tbb::task_arena::automatic;
   tbb::task_arena arena(threads);

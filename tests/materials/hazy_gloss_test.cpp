@@ -95,6 +95,54 @@ TEST_CASE("hazy-gloss layer sets sum to eval", "[materials][hazy-gloss][layers]"
   checkLayerSetsSum(based, 2);
 }
 
+TEST_CASE("hazy-gloss draws below the surface match their density over the whole sphere",
+          "[materials][hazy-gloss][chi2]") {
+  // The renderer's control variate uses the half-vector draws that sample() discards below the
+  // surface (they matter at grazing views): their density must be the one drawnPdf reports.
+  struct Case {
+    double alphaW, ratio, view;
+  };
+  const Case cases[] = {{0.2, 1.0 / 6, 75}, {0.0833, 5.0 / 6, 85}, {0.0833, 5.0 / 6, 89},
+                        {0.2, 5.0 / 6, 88}};
+  int n = 0;
+  for (const Case& c : cases) {
+    HazyGloss material(seedParams(c.alphaW, c.ratio));
+    const Vec3 wo = viewAt(c.view, -35);
+    test::Chi2Settings s;
+    s.maxAngle = 2.5;
+    s.samples = 200000;
+    s.seed = 700 + n++;
+    s.drawn = true;
+    s.centre = -wo;
+    auto r = test::chi2TestSampling(material, wo, s);
+    INFO("alpha_w " << c.alphaW << " ratio_n " << c.ratio << " theta_o " << c.view << ": "
+                    << r.describe());
+    CHECK(r.pValue > 1e-3);
+    test::logChi2(r);
+    // Above the surface they are sample()'s draws, with pdf()'s density; below, sample() has
+    // none.
+    core::Pcg32 rng(900 + n, 3);
+    int below = 0;
+    for (int k = 0; k < 20000; ++k) {
+      const double u1 = rng.nextDouble(), u2 = rng.nextDouble(), u3 = rng.nextDouble();
+      auto drawn = material.drawnDirection(wo, u1, u2, u3);
+      auto sample = material.sample(wo, u1, u2, u3);
+      if (sample) {
+        REQUIRE(drawn);
+        CHECK(drawn->x == sample->wi.x);
+        CHECK(drawn->y == sample->wi.y);
+        CHECK(drawn->z == sample->wi.z);
+        CHECK(material.drawnPdf(wo, *drawn) == material.pdf(wo, *drawn));
+      } else if (drawn) {
+        CHECK(drawn->z <= 0);
+        CHECK(material.drawnPdf(wo, *drawn) > 0);
+        ++below;
+      }
+    }
+    CHECK(below > 100);  // at these views a good share of the draws fall below
+  }
+}
+
 TEST_CASE("hazy-gloss sampling passes a chi-square test against its mixture pdf",
           "[materials][hazy-gloss][chi2]") {
   // The seed's two extreme corners at normal, oblique and grazing views, the other two corners

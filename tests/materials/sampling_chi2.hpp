@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -69,12 +70,19 @@ struct Chi2Settings {
   int phiBins = 24;
   int samples = 400000;
   std::uint64_t seed = 1;
+  // Test Bsdf::drawnDirection against Bsdf::drawnPdf over the whole sphere (the draws sample()
+  // discards below the surface included) instead of sample() against pdf().
+  bool drawn = false;
+  // The grid's centre, default the mirror direction. The drawn density of a grazing view has
+  // an integrable 1/(h·wo) peak at -wo (half vectors nearly perpendicular to wo), which the
+  // cell quadrature resolves only at the grid's centre, where the rings are finest.
+  std::optional<core::Vec3> centre;
 };
 
 inline Chi2Result chi2TestSampling(const materials::Bsdf& bsdf, const core::Vec3& wo,
                                    const Chi2Settings& s = {}) {
   using core::Vec3;
-  const Vec3 mirror{-wo.x, -wo.y, wo.z};
+  const Vec3 mirror = s.centre ? *s.centre : Vec3{-wo.x, -wo.y, wo.z};
   Vec3 axisS, axisT;
   core::orthonormalBasis(mirror, axisS, axisT);
   auto direction = [&](double theta, double phi) {
@@ -94,12 +102,17 @@ inline Chi2Result chi2TestSampling(const materials::Bsdf& bsdf, const core::Vec3
   core::Pcg32 rng(s.seed, 7);
   for (int n = 0; n < s.samples; ++n) {
     const double u1 = rng.nextDouble(), u2 = rng.nextDouble(), u3 = rng.nextDouble();
-    auto sample = bsdf.sample(wo, u1, u2, u3);
+    std::optional<Vec3> sample;
+    if (s.drawn) {
+      sample = bsdf.drawnDirection(wo, u1, u2, u3);
+    } else if (auto b = bsdf.sample(wo, u1, u2, u3)) {
+      sample = b->wi;
+    }
     if (!sample) {
       observed[cells] += 1;
       continue;
     }
-    const Vec3& w = sample->wi;
+    const Vec3& w = *sample;
     const double theta = std::acos(std::clamp(core::dot(w, mirror), -1.0, 1.0));
     if (theta >= s.maxAngle) {
       observed[cells] += 1;
@@ -142,6 +155,10 @@ inline Chi2Result chi2TestSampling(const materials::Bsdf& bsdf, const core::Vec3
       for (int b = 0; b < 4; ++b) {
         const double phi = p0 + hp * (gx[b] + 1);
         const Vec3 w = direction(theta, phi);
+        if (s.drawn) {
+          sum += gw[a] * gw[b] * bsdf.drawnPdf(wo, w) * std::sin(theta);
+          continue;
+        }
         if (w.z <= 0) continue;
         sum += gw[a] * gw[b] * bsdf.pdf(wo, w) * std::sin(theta);
       }

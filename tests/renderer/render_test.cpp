@@ -685,3 +685,54 @@ TEST_CASE("with the probe table, layers still sum to the beauty image and thread
   Film again = Renderer(scene).renderFrame(5, s);
   checkSameImages(one, again);
 }
+
+TEST_CASE("pixels next to the silhouette go on when their first samples all hit",
+          "[renderer][render][adaptive]") {
+  // A white-furnace sphere over black: its shading barely varies, so a pixel whose first 16
+  // samples all hit the sphere meets the target at once, though the sphere may not cover all
+  // of its footprint. Next to a pixel whose coverage varies it must go on and find the misses:
+  // the pixels by the silhouette of the adaptive render then agree with a fixed 1024-sample
+  // render within their reported noise.
+  Scene scene;
+  scene.shape = SphereShape{};
+  scene.material = std::make_shared<materials::Lambertian>(Rgb{1, 1, 1});
+  scene.lighting = ProceduralLight{EnvironmentPreset::Uniform, 0, 1};
+  Renderer renderer(scene);
+  RenderSettings a;
+  a.width = a.height = 64;
+  a.noiseTarget = 1.0;
+  a.minSpp = 16;
+  a.maxSpp = 1024;
+  a.threads = 2;
+  a.seed = 31;
+  Film adaptive = renderer.renderFrame(0, a);
+  RenderSettings f = smallSettings(64, 1024);
+  f.seed = 32;
+  Film fixed = renderer.renderFrame(0, f);
+
+  auto partial = [&](int x, int y) {
+    if (x < 0 || y < 0 || x >= 64 || y >= 64) return false;
+    const float v = fixed.alpha[std::size_t(y) * 64 + std::size_t(x)];
+    return v > 0 && v < 1;
+  };
+  int pixels = 0, far = 0, stoppedFirst = 0;
+  for (int y = 0; y < 64; ++y)
+    for (int x = 0; x < 64; ++x) {
+      bool byEdge = false;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) byEdge = byEdge || partial(x + dx, y + dy);
+      if (!byEdge) continue;
+      const std::size_t p = std::size_t(y) * 64 + std::size_t(x);
+      ++pixels;
+      stoppedFirst += adaptive.spp[p] == 16;
+      const double sd = std::max(0.05, std::hypot(double(adaptive.noise[p]), double(fixed.noise[p])));
+      for (int c = 0; c < 3; ++c) {
+        const double d = 255 * (a.display.apply(adaptive.rgb[3 * p + std::size_t(c)]) -
+                                a.display.apply(fixed.rgb[3 * p + std::size_t(c)]));
+        far += std::abs(d) > 5 * sd;
+      }
+    }
+  CAPTURE(pixels, far, stoppedFirst);
+  REQUIRE(pixels > 300);
+  CHECK(far < pixels / 100);
+}
