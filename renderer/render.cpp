@@ -288,6 +288,16 @@ void tracePath(const FrameContext& ctx, PixelSampler& sampler, double rasterX, d
       }
     }
 
+    // The control variate's estimate from a BSDF draw in direction m (map frame) of density
+    // pdf, subtracted; the probe's radiance and density there are kept for the ray's escape.
+    auto subtractBsdfDraw = [&](const Vec3& m, double pdf) {
+      if (!probe->integrand(corners, m, probeValues)) return false;
+      escapeRadiance = env.evalWithPdf(m, escapePdf);
+      for (int l = 0; l < probe->lobeCount(); ++l) probeValues[l] = probeValues[l] * escapeRadiance;
+      addProbeTerm(ctx, probeValues, -powerHeuristic(pdf, escapePdf) / pdf, out);
+      return true;
+    };
+
     // BSDF sampling.
     double bu1, bu2, lobeU;
     sampler.next3D(bu1, bu2, lobeU);
@@ -299,30 +309,13 @@ void tracePath(const FrameContext& ctx, PixelSampler& sampler, double rasterX, d
       // samples alone would cover that sliver, with rare and very large values at grazing views.
       if (auto drawn = bsdf.drawnDirection(woLocal, bu1, bu2, lobeU); drawn && drawn->z <= 0) {
         const double drawnPdf = bsdf.drawnPdf(woLocal, *drawn);
-        const Vec3 m = ctx.toMap * frame.toWorld(*drawn);
-        if (drawnPdf > 0 && probe->integrand(corners, m, probeValues)) {
-          double lightPdf = 0;
-          const Rgb radiance = env.evalWithPdf(m, lightPdf);
-          for (int l = 0; l < probe->lobeCount(); ++l) probeValues[l] = probeValues[l] * radiance;
-          addProbeTerm(ctx, probeValues, -powerHeuristic(drawnPdf, lightPdf) / drawnPdf, out);
-        }
+        if (drawnPdf > 0) subtractBsdfDraw(ctx.toMap * frame.toWorld(*drawn), drawnPdf);
       }
       return;
     }
     if (!bs || !(bs->pdf > 0) || bs->wi.z <= 0) return;
     Vec3 wi = frame.toWorld(bs->wi);
-    if (probe) {
-      Vec3 m = ctx.toMap * wi;
-      if (probe->integrand(corners, m, probeValues)) {
-        double lightPdf = 0;
-        Rgb radiance = env.evalWithPdf(m, lightPdf);
-        escapeKnown = true;
-        escapeRadiance = radiance;
-        escapePdf = lightPdf;
-        for (int l = 0; l < probe->lobeCount(); ++l) probeValues[l] = probeValues[l] * radiance;
-        addProbeTerm(ctx, probeValues, -powerHeuristic(bs->pdf, lightPdf) / bs->pdf, out);
-      }
-    }
+    if (probe) escapeKnown = subtractBsdfDraw(ctx.toMap * wi, bs->pdf);
     if (dot(wi, ng) <= 0) return;  // would leave through the geometric surface
     Rgb weight = bs->value * (bs->wi.z / bs->pdf);
     if (!isFinite(weight) || isBlack(weight)) return;
