@@ -80,14 +80,20 @@ std::shared_ptr<const core::Image> smoothProbeImage() {
   return image;
 }
 
-}  // namespace
-
-TEST_CASE("white furnace: an albedo-1 Lambertian sphere under uniform light renders to 1",
-          "[renderer][render]") {
+// An albedo-1 Lambertian sphere under a uniform probe: every pixel it covers renders to 1.
+Scene whiteFurnaceSphere() {
   Scene scene;
   scene.shape = SphereShape{};
   scene.material = std::make_shared<materials::Lambertian>(Rgb{1, 1, 1});
   scene.lighting = ProceduralLight{EnvironmentPreset::Uniform, 0, 1};
+  return scene;
+}
+
+}  // namespace
+
+TEST_CASE("white furnace: an albedo-1 Lambertian sphere under uniform light renders to 1",
+          "[renderer][render]") {
+  const Scene scene = whiteFurnaceSphere();
   RenderSettings s = smallSettings(32, 32);
   Film film = render(scene, s);
   int covered = 0;
@@ -693,10 +699,7 @@ TEST_CASE("pixels next to the silhouette go on when their first samples all hit"
   // of its footprint. Next to a pixel whose coverage varies it must go on and find the misses:
   // the pixels by the silhouette of the adaptive render then agree with a fixed 1024-sample
   // render within their reported noise.
-  Scene scene;
-  scene.shape = SphereShape{};
-  scene.material = std::make_shared<materials::Lambertian>(Rgb{1, 1, 1});
-  scene.lighting = ProceduralLight{EnvironmentPreset::Uniform, 0, 1};
+  const Scene scene = whiteFurnaceSphere();
   Renderer renderer(scene);
   RenderSettings a;
   a.width = a.height = 64;
