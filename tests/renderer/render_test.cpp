@@ -80,6 +80,15 @@ std::shared_ptr<const core::Image> smoothProbeImage() {
   return image;
 }
 
+// A small bumpy blob of hazy gloss under Venice, for the adaptive-sampling tests.
+Scene glossyBlob() {
+  Scene scene;
+  scene.shape = BlobShape{1, 0.3, 3, 5};
+  scene.material = hazyGloss(0.2, 0.5);
+  scene.lighting = EnvironmentMapLight{venicePath(), nullptr, 0, 1};
+  return scene;
+}
+
 // An albedo-1 Lambertian sphere under a uniform probe: every pixel it covers renders to 1.
 Scene whiteFurnaceSphere() {
   Scene scene;
@@ -394,10 +403,7 @@ TEST_CASE("animation: a rock's frames of one pose are one render, to the byte",
 
 TEST_CASE("adaptive sampling reaches the noise target and its noise estimate is honest",
           "[renderer][render][adaptive]") {
-  Scene scene;
-  scene.shape = BlobShape{1, 0.3, 3, 5};
-  scene.material = hazyGloss(0.2, 0.5);
-  scene.lighting = EnvironmentMapLight{venicePath(), nullptr, 0, 1};
+  const Scene scene = glossyBlob();
   RenderSettings s;
   s.width = s.height = 16;
   s.noiseTarget = 2.0;
@@ -475,10 +481,7 @@ TEST_CASE("noise is measured on the pixel as shown over the background",
   // A glossy blob under the probe, adaptively sampled over black and over grey: a pixel whose
   // every sample hit the object is the same either way (its samples, count and noise); the
   // object's edge takes fewer samples over grey, where coverage shows less.
-  Scene blob;
-  blob.shape = BlobShape{1, 0.3, 3, 5};
-  blob.material = hazyGloss(0.2, 0.5);
-  blob.lighting = EnvironmentMapLight{venicePath(), nullptr, 0, 1};
+  const Scene blob = glossyBlob();
   RenderSettings a;
   a.width = a.height = 24;
   a.noiseTarget = 1.0;
