@@ -448,6 +448,59 @@ std::uint32_t firstSamples(const RenderSettings& settings) {
 // What the first pass learnt about a pixel.
 enum PixelFlags : std::uint8_t { kRadianceVaries = 1, kCoverageVaries = 2 };
 
+// Starts sample `index` of pixel (x, y): its pixel-filter pair, drawn first, gives the raster
+// position of its camera ray.
+void startCameraSample(const FrameContext& ctx, PixelSampler& sampler, int x, int y,
+                       std::uint32_t index, double& rasterX, double& rasterY) {
+  const RenderSettings& settings = *ctx.settings;
+  sampler.startSample(index);
+  double fx, fy;
+  sampler.next2D(fx, fy);
+  double dx, dy;
+  if (settings.filter == PixelFilter::Box) {
+    dx = fx - 0.5;
+    dy = fy - 0.5;
+  } else {
+    dx = sampleTent(fx, settings.filterRadius);
+    dy = sampleTent(fy, settings.filterRadius);
+  }
+  rasterX = x + 0.5 + dx;
+  rasterY = y + 0.5 + dy;
+}
+
+// Whether the camera rays of pixel (x, y)'s samples from..to-1 all hit the object (hit true) or
+// all miss it (hit false): the rays those samples would trace, in the same packets, without
+// their paths. A tenth of a sample's cost each.
+bool coverageUniform(const FrameContext& ctx, int x, int y, int width, std::uint32_t from,
+                     std::uint32_t to, bool hit, std::uint64_t& rays) {
+  constexpr int kPacket = Geometry::kPacketRays;
+  const Geometry& geometry = *ctx.geometry;
+  PixelSampler sampler(pixelSeed(ctx, x, y, width), ctx.settings->sampler);
+  Ray cameraRays[kPacket];
+  double rasterX, rasterY;
+  bool traced[kPacket], found[kPacket];
+  SurfaceHit hits[kPacket];
+  for (std::uint32_t n = from; n < to;) {
+    const int count = int(std::min<std::uint32_t>(kPacket, to - n));
+    bool any = false;
+    for (int k = 0; k < count; ++k) {
+      startCameraSample(ctx, sampler, x, y, n + std::uint32_t(k), rasterX, rasterY);
+      cameraRays[k] = ctx.camera.generate(rasterX, rasterY);
+      traced[k] = !geometry.cannotHit(cameraRays[k]);
+      any |= traced[k];
+      rays += traced[k];
+    }
+    if (any)
+      geometry.intersectPacket({cameraRays, std::size_t(count)}, traced, hits, found);
+    else
+      std::fill(found, found + count, false);
+    for (int k = 0; k < count; ++k)
+      if (found[k] != hit) return false;
+    n += std::uint32_t(count);
+  }
+  return true;
+}
+
 // Pixel (x, y)'s samples from index acc.n up to `target`, in packets of camera rays: the
 // filter offsets of a packet's samples are drawn and its camera rays traced together, then each
 // sample's path continues where its stream left off, so every sample draws the numbers it
@@ -456,7 +509,6 @@ enum PixelFlags : std::uint8_t { kRadianceVaries = 1, kCoverageVaries = 2 };
 void samplePixel(const FrameContext& ctx, PixelSampler& sampler, int x, int y,
                  PixelAccumulator& acc, std::uint32_t target, std::uint64_t& rays) {
   constexpr int kPacket = Geometry::kPacketRays;
-  const RenderSettings& settings = *ctx.settings;
   const Geometry& geometry = *ctx.geometry;
   PathSample s;
   PathScratch scratch;
@@ -468,20 +520,8 @@ void samplePixel(const FrameContext& ctx, PixelSampler& sampler, int x, int y,
   while (acc.n < target) {
     const int count = int(std::min<std::uint32_t>(kPacket, target - acc.n));
     for (int k = 0; k < count; ++k) {
-      sampler.startSample(acc.n + std::uint32_t(k));
-      double fx, fy;
-      sampler.next2D(fx, fy);
-      double dx, dy;
-      if (settings.filter == PixelFilter::Box) {
-        dx = fx - 0.5;
-        dy = fy - 0.5;
-      } else {
-        dx = sampleTent(fx, settings.filterRadius);
-        dy = sampleTent(fy, settings.filterRadius);
-      }
+      startCameraSample(ctx, sampler, x, y, acc.n + std::uint32_t(k), rasterX[k], rasterY[k]);
       positions[k] = sampler.position();
-      rasterX[k] = x + 0.5 + dx;
-      rasterY[k] = y + 0.5 + dy;
       cameraRays[k] = ctx.camera.generate(rasterX[k], rasterY[k]);
       traced[k] = !geometry.cannotHit(cameraRays[k]);
     }
@@ -607,16 +647,34 @@ void secondPassPixel(const FrameContext& ctx, int x, int y, Film& film, std::uin
   auto maxSpp = std::uint32_t(settings.maxSpp);
   std::size_t p = std::size_t(y) * film.width + x;
   std::uint32_t first = firstSamples(settings);
-  auto needsMore = [&](double noise, std::uint32_t n, bool radianceVaries, bool coverageVaries) {
-    return needsMoreSamples(settings, noise, n, radianceVaries, coverageVaries, neighbours);
+  // A pixel that would go on only for the edge rule's sake because of its neighbours (its own
+  // coverage does not vary and its noise meets the target) first traces the camera rays of the
+  // samples it would take up to kEdgeSpp. If they all hit, or all miss, as its samples so far
+  // did, the silhouette crosses no more than about 1/kEdgeSpp of its footprint, which is what
+  // those samples would have found out at many times the cost: it is no edge pixel.
+  bool coverageChecked = false;
+  auto needsMore = [&](double noise, std::uint32_t n, bool radianceVaries, bool coverageVaries,
+                       bool hit) {
+    if (!needsMoreSamples(settings, noise, n, radianceVaries, coverageVaries, neighbours))
+      return false;
+    if (neighbours == 0 || coverageVaries || coverageChecked ||
+        needsMoreSamples(settings, noise, n, radianceVaries, coverageVaries, 0))
+      return true;
+    coverageChecked = true;
+    const std::uint32_t edgeSpp = std::min(kEdgeSpp, maxSpp);
+    if (!coverageUniform(ctx, x, y, film.width, n, edgeSpp, hit, rays)) return true;
+    neighbours = 0;
+    return false;
   };
-  // Decide from what the first pass found, without tracing.
-  if (!needsMore(film.noise[p], first, flags & kRadianceVaries, flags & kCoverageVaries)) return;
+  // Decide from what the first pass found, without tracing its samples again.
+  if (!needsMore(film.noise[p], first, flags & kRadianceVaries, flags & kCoverageVaries,
+                 film.alpha[p] > 0))
+    return;
   if (pixelSeesNothing(ctx, x, y)) {
     // Its samples stay zero: it takes the count they would have taken.
     PixelAccumulator acc;
     acc.n = first;
-    while (needsMore(0.0, acc.n, false, false)) acc.n = std::min(2 * acc.n, maxSpp);
+    while (needsMore(0.0, acc.n, false, false, false)) acc.n = std::min(2 * acc.n, maxSpp);
     writePixel(ctx, x, y, film, acc, acc.noise(settings.display, ctx.shownUnder));
     return;
   }
@@ -628,7 +686,7 @@ void secondPassPixel(const FrameContext& ctx, int x, int y, Film& film, std::uin
     samplePixel(ctx, sampler, x, y, acc, first, rays);
   }
   double noise = acc.noise(settings.display, ctx.shownUnder);
-  while (needsMore(noise, acc.n, acc.radianceVaries(), acc.coverageVaries())) {
+  while (needsMore(noise, acc.n, acc.radianceVaries(), acc.coverageVaries(), acc.hits > 0)) {
     if (acc.n == kBlocks * acc.blockSize) acc.doubleBlocks();
     samplePixel(ctx, sampler, x, y, acc, std::min(2 * acc.n, maxSpp), rays);
     noise = acc.noise(settings.display, ctx.shownUnder);
