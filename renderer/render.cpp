@@ -364,6 +364,13 @@ struct PixelAccumulator {
   std::uint32_t blockHits[kBlocks] = {};  // samples of each block that hit the object
   std::uint32_t blockSize = 1;            // samples per block
   std::uint32_t n = 0;
+  // The coverage of the pixel's footprint from the camera rays of its samples 0 .. coverageN - 1
+  // (traced alone, without their paths, beyond sample n), in kBlocks blocks like the samples'.
+  // In use when coverageN > n: see decoupled().
+  std::uint32_t coverageN = 0;
+  std::uint32_t coverageHits = 0;
+  std::uint32_t coverageBlockHits[kBlocks] = {};
+  std::uint32_t coverageBlockSize = 1;
 
   double mean(int c) const { return sum[c] / n; }
   double sampleVariance(int c) const {
@@ -373,7 +380,20 @@ struct PixelAccumulator {
   bool radianceVaries() const {
     return sampleVariance(0) > 0 || sampleVariance(1) > 0 || sampleVariance(2) > 0;
   }
-  bool coverageVaries() const { return hits > 0 && hits < n; }
+  bool coverageVaries() const {
+    return decoupled() ? coverageHits > 0 && coverageHits < coverageN : hits > 0 && hits < n;
+  }
+  // Whether the pixel's coverage comes from more camera rays than it has samples. Its value as
+  // shown over a background U is then a(mean radiance of the hits) + (1 - a)U, with a the
+  // coverage of all coverageN camera rays: the plain mean with the samples' own coverage
+  // replaced by the better one (a control variate on coverage, whose coefficient is the
+  // difference the coverage makes). Premultiplied, its radiance is a times the hits' mean.
+  bool decoupled() const { return coverageN > n && hits > 0; }
+  double coverage() const {
+    return decoupled() ? double(coverageHits) / coverageN : n > 0 ? hits / n : 0.0;
+  }
+  // The factor that turns the plain sums' means into the pixel's values: 1 unless decoupled.
+  double coverageScale() const { return decoupled() ? coverage() / (hits / n) : 1.0; }
   bool hasVariance() const { return radianceVaries() || coverageVaries(); }
   bool blocksComplete() const { return n == kBlocks * blockSize && blockSize > 1; }
 
@@ -383,9 +403,54 @@ struct PixelAccumulator {
 
   // The same for the pixel as shown over a background of radiance `under` (in every channel):
   // each sample that missed the object counts as `under` instead of 0.
-  double shownMean(int c, double under) const { return (sum[c] + (n - hits) * under) / n; }
+  double shownMean(int c, double under) const {
+    if (decoupled()) return coverage() * sum[c] / hits + (1 - coverage()) * under;
+    return (sum[c] + (n - hits) * under) / n;
+  }
+  // The variance of the pixel as shown, in two parts: that of its hits' shading and that of its
+  // coverage (for a pixel with hits). To first order the error of the decoupled value is
+  // a(mean of the hits - its expectation) + (mean of the hits - U)(a - coverage): the first
+  // part from the samples' blocks of h_i(L_i - mean of the hits), scaled by a over the
+  // samples' own coverage; the second from the blocks of the camera rays (the samples' own
+  // when not decoupled).
+  void splitVariance(int c, double under, double& shading, double& cover) const {
+    const double own = hits / n, hitMean = sum[c] / hits;
+    double v;
+    if (blocksComplete()) {
+      double ss = 0;
+      for (int b = 0; b < kBlocks; ++b) {
+        const double d = (block[b][c] - hitMean * blockHits[b]) / blockSize;
+        ss += d * d;
+      }
+      v = ss / (kBlocks * (kBlocks - 1));
+    } else {
+      v = std::max(0.0, sumSq[c] - hits * hitMean * hitMean) / (double(n) * (n - 1));
+    }
+    const bool dec = decoupled();
+    const double a = coverage();
+    shading = (a / own) * (a / own) * v;
+    const std::uint32_t* rayHits = dec ? coverageBlockHits : blockHits;
+    const std::uint32_t size = dec ? coverageBlockSize : blockSize, count = dec ? coverageN : n;
+    double va;
+    if (count == kBlocks * size && size > 1) {
+      double ss = 0;
+      for (int b = 0; b < kBlocks; ++b) {
+        const double d = double(rayHits[b]) / size - a;
+        ss += d * d;
+      }
+      va = ss / (kBlocks * (kBlocks - 1));
+    } else {
+      va = a * (1 - a) / (count - 1);
+    }
+    cover = (hitMean - under) * (hitMean - under) * va;
+  }
   double shownVarianceOfMean(int c, double under) const {
     if (n < 2) return 0;
+    if (decoupled()) {
+      double shading, cover;
+      splitVariance(c, under, shading, cover);
+      return shading + cover;
+    }
     const double m = shownMean(c, under);
     if (!blocksComplete()) {
       const double misses = n - hits;
@@ -411,6 +476,16 @@ struct PixelAccumulator {
   }
   // Before the count doubles: pairs of blocks merge into the first half, the second half
   // empties for the new samples.
+  // Whether, in the worst channel as shown over `under`, the coverage's part of the variance
+  // is worth more camera rays: it falls by at least half when their count doubles, at
+  // kCameraRayCost of a sample each, against half the shading's part for doubling the samples.
+  bool coverageWorthRays(const DisplayTransform& display, double under) const;
+  void doubleCoverageBlocks() {
+    for (int b = 0; b < kBlocks / 2; ++b)
+      coverageBlockHits[b] = coverageBlockHits[2 * b] + coverageBlockHits[2 * b + 1];
+    for (int b = kBlocks / 2; b < kBlocks; ++b) coverageBlockHits[b] = 0;
+    coverageBlockSize *= 2;
+  }
   void doubleBlocks() {
     for (int b = 0; b < kBlocks / 2; ++b) {
       for (int c = 0; c < 3; ++c) block[b][c] = block[2 * b][c] + block[2 * b + 1][c];
@@ -425,6 +500,30 @@ struct PixelAccumulator {
 };
 
 static_assert(sizeof(PixelAccumulator) <= Renderer::kKeptSumsBytesPerPixel);
+
+// What a camera ray traced alone costs, as a fraction of a whole sample (a study frame's
+// samples against the coherent camera rays of bench/bench_render: about 0.1, with the
+// sampler's filter pair).
+constexpr double kCameraRayCost = 0.15;
+// A pixel's coverage comes from at most this many camera rays per maxSpp.
+constexpr std::uint32_t kMaxCoverageRaysPerSample = 16;
+
+bool PixelAccumulator::coverageWorthRays(const DisplayTransform& display, double under) const {
+  if (hits <= 0 || !coverageVaries()) return false;
+  int worst = 0;
+  double worstNoise = -1;
+  for (int c = 0; c < 3; ++c) {
+    const double v = display.slope(shownMean(c, under)) * std::sqrt(shownVarianceOfMean(c, under));
+    if (v > worstNoise) {
+      worstNoise = v;
+      worst = c;
+    }
+  }
+  double shading, cover;
+  splitVariance(worst, under, shading, cover);
+  const double rays = decoupled() ? coverageN : n;
+  return cover / (kCameraRayCost * rays) > shading / n;
+}
 
 // Silhouette pixels take at least this many samples before their noise estimate is believed:
 // those whose coverage varies (a few hits, possibly all at grazing angles, say little about
@@ -468,11 +567,12 @@ void startCameraSample(const FrameContext& ctx, PixelSampler& sampler, int x, in
   rasterY = y + 0.5 + dy;
 }
 
-// Whether the camera rays of pixel (x, y)'s samples from..to-1 all hit the object (hit true) or
-// all miss it (hit false): the rays those samples would trace, in the same packets, without
-// their paths. A tenth of a sample's cost each.
-bool coverageUniform(const FrameContext& ctx, int x, int y, int width, std::uint32_t from,
-                     std::uint32_t to, bool hit, std::uint64_t& rays) {
+// Traces the camera rays of pixel (x, y)'s samples from..to-1 alone, without their paths, in
+// the packets the samples would trace them in; calls hit(index, found) for each, in order,
+// until it returns false. A tenth of a sample's cost each.
+template <typename HitFn>
+void traceCameraRays(const FrameContext& ctx, int x, int y, int width, std::uint32_t from,
+                     std::uint32_t to, std::uint64_t& rays, HitFn&& hit) {
   constexpr int kPacket = Geometry::kPacketRays;
   const Geometry& geometry = *ctx.geometry;
   PixelSampler sampler(pixelSeed(ctx, x, y, width), ctx.settings->sampler);
@@ -495,10 +595,21 @@ bool coverageUniform(const FrameContext& ctx, int x, int y, int width, std::uint
     else
       std::fill(found, found + count, false);
     for (int k = 0; k < count; ++k)
-      if (found[k] != hit) return false;
+      if (!hit(n + std::uint32_t(k), found[k])) return;
     n += std::uint32_t(count);
   }
-  return true;
+}
+
+// Whether the camera rays of pixel (x, y)'s samples from..to-1 all hit the object (hit true) or
+// all miss it (hit false).
+bool coverageUniform(const FrameContext& ctx, int x, int y, int width, std::uint32_t from,
+                     std::uint32_t to, bool hit, std::uint64_t& rays) {
+  bool uniform = true;
+  traceCameraRays(ctx, x, y, width, from, to, rays, [&](std::uint32_t, bool found) {
+    uniform = found == hit;
+    return uniform;
+  });
+  return uniform;
 }
 
 // Pixel (x, y)'s samples from index acc.n up to `target`, in packets of camera rays: the
@@ -555,12 +666,35 @@ void samplePixel(const FrameContext& ctx, PixelSampler& sampler, int x, int y,
   }
 }
 
+// Doubles the camera rays a pixel's coverage comes from (from its samples' own, the first time),
+// tracing the new ones alone.
+void extendCoverage(const FrameContext& ctx, int x, int y, int width, PixelAccumulator& acc,
+                    std::uint64_t& rays) {
+  if (acc.coverageN <= acc.n) {
+    acc.coverageN = acc.n;
+    acc.coverageHits = std::uint32_t(acc.hits);
+    acc.coverageBlockSize = acc.blockSize;
+    std::copy(acc.blockHits, acc.blockHits + kBlocks, acc.coverageBlockHits);
+  }
+  const std::uint32_t from = acc.coverageN, to = 2 * from;
+  if (from == kBlocks * acc.coverageBlockSize) acc.doubleCoverageBlocks();
+  traceCameraRays(ctx, x, y, width, from, to, rays, [&](std::uint32_t i, bool found) {
+    if (found) {
+      acc.coverageHits += 1;
+      acc.coverageBlockHits[std::min<std::uint32_t>(kBlocks - 1, i / acc.coverageBlockSize)] += 1;
+    }
+    return true;
+  });
+  acc.coverageN = to;
+}
+
 void writePixel(const FrameContext& ctx, int x, int y, Film& film, const PixelAccumulator& acc,
                 double noise) {
   std::size_t p = std::size_t(y) * film.width + x;
-  double inv = 1.0 / acc.n;
+  // 1 / n, or for a decoupled pixel its coverage over that of its samples, divided by n.
+  const double inv = acc.coverageScale() / acc.n;
   for (int c = 0; c < 3; ++c) film.rgb[3 * p + c] = float(acc.sum[c] * inv);
-  film.alpha[p] = float(acc.hits * inv);
+  film.alpha[p] = float(acc.decoupled() ? acc.coverage() : acc.hits * (1.0 / acc.n));
   film.spp[p] = acc.n;
   film.noise[p] = float(std::isfinite(noise) ? noise : 0.0);
   if (!film.variance.empty())
@@ -686,9 +820,25 @@ void secondPassPixel(const FrameContext& ctx, int x, int y, Film& film, std::uin
     samplePixel(ctx, sampler, x, y, acc, first, rays);
   }
   double noise = acc.noise(settings.display, ctx.shownUnder);
-  while (needsMore(noise, acc.n, acc.radianceVaries(), acc.coverageVaries(), acc.hits > 0)) {
+  // Over a transparent background, a silhouette pixel that has taken the edge's samples and
+  // still misses the target lowers the noise of its coverage with camera rays alone while
+  // that is the cheaper way (PixelAccumulator::decoupled, coverageWorthRays).
+  const bool decouple = settings.background == Background::Transparent;
+  const std::uint32_t edgeSpp = std::min(kEdgeSpp, maxSpp);
+  const std::uint32_t maxRays = kMaxCoverageRaysPerSample * maxSpp;
+  for (;;) {
+    if (decouple && noise > settings.noiseTarget && acc.n >= edgeSpp &&
+        std::max(acc.coverageN, acc.n) < maxRays &&
+        acc.coverageWorthRays(settings.display, ctx.shownUnder)) {
+      extendCoverage(ctx, x, y, film.width, acc, rays);
+      noise = acc.noise(settings.display, ctx.shownUnder);
+      continue;
+    }
+    if (!needsMore(noise, acc.n, acc.radianceVaries(), acc.coverageVaries(), acc.hits > 0)) break;
+    const std::uint32_t next = std::min(2 * acc.n, maxSpp);
+    while (acc.decoupled() && acc.coverageN < next) extendCoverage(ctx, x, y, film.width, acc, rays);
     if (acc.n == kBlocks * acc.blockSize) acc.doubleBlocks();
-    samplePixel(ctx, sampler, x, y, acc, std::min(2 * acc.n, maxSpp), rays);
+    samplePixel(ctx, sampler, x, y, acc, next, rays);
     noise = acc.noise(settings.display, ctx.shownUnder);
   }
   writePixel(ctx, x, y, film, acc, noise);

@@ -545,6 +545,77 @@ TEST_CASE("noise is measured on the pixel as shown over the background",
   CHECK(ratio < 1.3);
 }
 
+TEST_CASE("a silhouette pixel's coverage from camera rays alone is unbiased and its noise honest",
+          "[renderer][render][adaptive]") {
+  // A black sphere over grey: a pixel's only noise is its coverage's. With at most 256 samples
+  // a pixel by the silhouette misses a target of 0.4 code values on its samples alone; the
+  // camera rays it then traces alone must bring it there, unbiased and with honest noise.
+  Scene black;
+  black.shape = SphereShape{};
+  black.material = std::make_shared<materials::Lambertian>(Rgb{0, 0, 0});
+  const int size = 32;
+  RenderSettings f = smallSettings(size, 4096);
+  f.shownOver = 0.5;
+  const Film reference = render(black, f);
+  RenderSettings plain = smallSettings(size, 256);
+  plain.shownOver = 0.5;
+  const Film samplesAlone = render(black, plain);
+  const double under = f.display.inverse(f.shownOver);
+  auto shown = [&](const Film& film, std::size_t p) {
+    return 255 * f.display.apply(film.rgb[3 * p] + (1 - film.alpha[p]) * under);
+  };
+  std::vector<std::size_t> edge;
+  int missedAlone = 0;
+  for (std::size_t p = 0; p < reference.alpha.size(); ++p)
+    if (reference.alpha[p] > 0.05 && reference.alpha[p] < 0.95) {
+      edge.push_back(p);
+      missedAlone += samplesAlone.noise[p] > 0.4;
+    }
+  REQUIRE(edge.size() > 40);
+  CHECK(missedAlone > int(edge.size()) / 4);
+
+  RenderSettings a;
+  a.width = a.height = size;
+  a.noiseTarget = 0.4;
+  a.minSpp = 16;
+  a.maxSpp = 1024;  // so up to 16,384 camera rays; the samples stop at the edge's 256
+  a.threads = 2;
+  a.shownOver = 0.5;
+  const int runs = 8;
+  std::vector<double> mean(edge.size(), 0.0), meanSq(edge.size(), 0.0);
+  double reported = 0;
+  int unconverged = 0;
+  for (int r = 0; r < runs; ++r) {
+    a.seed = 300 + r;
+    Film film = render(black, a);
+    for (std::size_t i = 0; i < edge.size(); ++i) {
+      const std::size_t p = edge[i];
+      const double v = shown(film, p);
+      mean[i] += v / runs;
+      meanSq[i] += v * v / runs;
+      reported += double(film.noise[p]) * film.noise[p];
+      unconverged += film.noise[p] > a.noiseTarget;
+      CHECK(film.spp[p] <= 256);
+      CHECK(film.rgb[3 * p] == 0);  // premultiplied black stays black
+    }
+  }
+  double spread = 0;
+  int far = 0;
+  for (std::size_t i = 0; i < edge.size(); ++i) {
+    const double var = (meanSq[i] - mean[i] * mean[i]) * runs / (runs - 1);
+    spread += var;
+    const double sd = std::sqrt(std::max(var, 1e-6) / runs +
+                                double(reference.noise[edge[i]]) * reference.noise[edge[i]]);
+    far += std::abs(mean[i] - shown(reference, edge[i])) > 4 * sd;
+  }
+  const double ratio = std::sqrt(spread / (reported / runs));
+  CAPTURE(edge.size(), missedAlone, unconverged, ratio, far);
+  CHECK(unconverged == 0);
+  CHECK(ratio > 0.5);
+  CHECK(ratio < 1.5);
+  CHECK(far <= int(edge.size()) / 50);
+}
+
 TEST_CASE("display transform inverse finds the radiance of a display value", "[renderer][render]") {
   for (ToneOperator tone : {ToneOperator::Clip, ToneOperator::Reinhard, ToneOperator::Filmic})
     for (TransferCurve curve : {TransferCurve::Linear, TransferCurve::Srgb}) {
