@@ -17,7 +17,11 @@
 
 #include <fmt/format.h>
 
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -183,8 +187,11 @@ static void tagImage(core::Image& image, const p::StimulusSpec& spec, int frame)
   image.attributes()["apparatus.params"] = spec.params.dump();
 }
 
+// The frames are written in parallel, on `threads` threads (their files are independent; the
+// manifest lists them in frame order whichever finishes first). Encoding a frame's EXR and PNGs
+// and hashing them took about a seventh of its render's time, on one core while the other idled.
 static ManifestStimulus writeStimulus(const fs::path& dir, const p::StimulusSpec& spec, const BaseFrames& base,
-                                      double exposure, std::uint64_t protocolSeed) {
+                                      double exposure, std::uint64_t protocolSeed, int threads) {
   const fs::path stimulusDir = dir / spec.id;
   core::createDirectories(stimulusDir);
   ManifestStimulus entry;
@@ -204,7 +211,8 @@ static ManifestStimulus writeStimulus(const fs::path& dir, const p::StimulusSpec
   core::PngWriteOptions mask;
   mask.bitDepth = spec.stimulus.tonemap.pngBits;
   mask.encodeSrgb = false;
-  for (std::size_t i = 0; i < base.frameCount(); ++i) {
+  std::vector<std::array<ManifestFile, 3>> files(base.frameCount());
+  auto writeFrame = [&](std::size_t i) {
     const int frame = base.frameIndices[i];
     core::Image linear = applyManipulations(base.frame(i), spec.stimulus.manipulations, protocolSeed);
     tagImage(linear, spec, frame);
@@ -220,10 +228,14 @@ static ManifestStimulus writeStimulus(const fs::path& dir, const p::StimulusSpec
     core::Image maskImage(alpha.width(), alpha.height(), {"Y"});
     std::copy(alpha.channel("A").begin(), alpha.channel("A").end(), maskImage.channel("Y").begin());
     core::writePng(dir / alphaName, maskImage, mask);
-    entry.files.push_back(fileEntry(dir, stem + ".exr", "exr", frame));
-    entry.files.push_back(fileEntry(dir, stem + ".png", "png", frame));
-    entry.files.push_back(fileEntry(dir, alphaName, "mask", frame));
-  }
+    files[i] = {fileEntry(dir, stem + ".exr", "exr", frame), fileEntry(dir, stem + ".png", "png", frame),
+                fileEntry(dir, alphaName, "mask", frame)};
+  };
+  tbb::task_arena arena(std::max(1, threads));
+  arena.execute([&] {
+    tbb::parallel_for(std::size_t(0), base.frameCount(), [&](std::size_t i) { writeFrame(i); });
+  });
+  for (const auto& frameFiles : files) entry.files.insert(entry.files.end(), frameFiles.begin(), frameFiles.end());
   return entry;
 }
 
@@ -385,7 +397,8 @@ GenerateReport generateSet(const p::Protocol& protocol, const GenerateOptions& o
         BaseFrames base = makeBase(members.front()->stimulus, synthesis);
         for (const auto* spec : members) {
           auto t0 = std::chrono::steady_clock::now();
-          ManifestStimulus entry = writeStimulus(options.outDir, *spec, base, exposure.exposure, protocol.seed);
+          ManifestStimulus entry =
+              writeStimulus(options.outDir, *spec, base, exposure.exposure, protocol.seed, synthesis.threads);
           // The render's time is counted once, by the first stimulus made from it.
           if (spec != members.front()) entry.stats.seconds = 0;
           entry.stats.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
