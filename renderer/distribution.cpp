@@ -10,7 +10,8 @@ namespace {
 constexpr double kOneMinusEpsilon = 0x1.fffffffffffffp-1;
 }  // namespace
 
-Distribution1D::Distribution1D(std::span<const double> values) {
+double Distribution1D::buildTable(std::span<const double> values, float* cdfOut,
+                                  std::uint32_t* guide) {
   APPARATUS_CHECK(!values.empty());
   std::size_t n = values.size();
   std::vector<double> cdf(n + 1, 0.0);
@@ -18,46 +19,57 @@ Distribution1D::Distribution1D(std::span<const double> values) {
     APPARATUS_CHECK(values[i] >= 0 && std::isfinite(values[i]));
     cdf[i + 1] = cdf[i] + values[i] / double(n);
   }
-  m_integral = cdf[n];
-  m_cdf.resize(n + 1);
-  for (std::size_t i = 0; i < n; ++i) m_cdf[i] = m_integral > 0 ? float(cdf[i] / m_integral) : 0.0f;
-  m_cdf[n] = 1.0f;
-  m_guide.resize(n);
+  const double integral = cdf[n];
+  for (std::size_t i = 0; i < n; ++i) cdfOut[i] = integral > 0 ? float(cdf[i] / integral) : 0.0f;
+  cdfOut[n] = 1.0f;
   std::size_t i = 0;
   for (std::size_t j = 0; j < n; ++j) {
     double u = double(j) / double(n);
-    while (i + 1 < n && m_cdf[i + 1] <= u) ++i;
-    m_guide[j] = std::uint32_t(i);
+    while (i + 1 < n && cdfOut[i + 1] <= u) ++i;
+    guide[j] = std::uint32_t(i);
   }
+  return integral;
+}
+
+Distribution1D::Distribution1D(std::span<const double> values) {
+  APPARATUS_CHECK(!values.empty());
+  m_cdf.resize(values.size() + 1);
+  m_guide.resize(values.size());
+  m_integral = buildTable(values, m_cdf.data(), m_guide.data());
 }
 
 Distribution1D::Sample Distribution1D::sample(double u) const {
   APPARATUS_CHECK(m_integral > 0);
+  return sampleTable({m_cdf.data(), m_guide.data(), m_guide.size()}, u);
+}
+
+Distribution1D::Sample Distribution1D::sampleTable(const CdfTable& table, double u) {
   // The cell i with cdf[i] <= u < cdf[i + 1]; empty cells (repeated cdf entries) are skipped.
-  std::size_t n = m_guide.size();
+  const std::size_t n = table.n;
+  const float* cdf = table.cdf;
   auto j = std::size_t(std::clamp(u * double(n), 0.0, double(n - 1)));
   // The cell lies between the guide entries of j and j + 1 (the first cell past u); a binary
-  // search there finds what a scan from m_guide[j] finds, without walking the many cells of
+  // search there finds what a scan from guide[j] finds, without walking the many cells of
   // a dim stretch of the probe one by one.
-  std::size_t lo = m_guide[j], hi = j + 1 < n ? std::size_t(m_guide[j + 1]) + 1 : n - 1;
+  std::size_t lo = table.guide[j], hi = j + 1 < n ? std::size_t(table.guide[j + 1]) + 1 : n - 1;
   hi = std::min(hi, n - 1);
   // Invariant: the answer i (the first with i + 1 == n or cdf[i + 1] > u) lies in [lo, hi].
   while (lo < hi) {
     const std::size_t mid = lo + (hi - lo) / 2;
-    if (m_cdf[mid + 1] <= u)
+    if (cdf[mid + 1] <= u)
       lo = mid + 1;
     else
       hi = mid;
   }
   std::size_t i = lo;
-  const float lowerF = m_cdf[i], upperF = m_cdf[i + 1];
+  const float lowerF = cdf[i], upperF = cdf[i + 1];
   double lower = lowerF, width = double(upperF) - lower;
   double du = width > 0 ? (u - lower) / width : 0.5;
   du = std::clamp(du, 0.0, kOneMinusEpsilon);
   Sample s;
   s.index = i;
   s.x = std::min((double(i) + du) / double(n), kOneMinusEpsilon);
-  s.pdf = densityBetween(lowerF, upperF);
+  s.pdf = densityBetween(lowerF, upperF, n);
   return s;
 }
 
@@ -69,31 +81,35 @@ double Distribution1D::pdf(double x) const {
 }
 
 Distribution2D::Distribution2D(std::span<const double> values, std::size_t width,
-                               std::size_t height) {
+                               std::size_t height)
+    : m_width(width), m_height(height) {
   APPARATUS_CHECK_EQ(values.size(), width * height);
-  std::vector<double> rowIntegrals(height);
-  m_conditional.reserve(height);
-  for (std::size_t v = 0; v < height; ++v) {
-    m_conditional.emplace_back(values.subspan(v * width, width));
-    rowIntegrals[v] = m_conditional.back().integral();
-  }
-  m_marginal = Distribution1D(rowIntegrals);
+  APPARATUS_CHECK(width > 0 && height > 0);
+  m_cdf.resize(height * (width + 1));
+  m_guide.resize(height * width);
+  m_rowIntegral.resize(height);
+  for (std::size_t v = 0; v < height; ++v)
+    m_rowIntegral[v] = Distribution1D::buildTable(values.subspan(v * width, width),
+                                                  m_cdf.data() + v * (width + 1),
+                                                  m_guide.data() + v * width);
+  m_marginal = Distribution1D(m_rowIntegral);
 }
 
 Distribution2D::Sample Distribution2D::sample(double u1, double u2) const {
-  Distribution1D::Sample row = m_marginal.sample(u2);
-  Distribution1D::Sample col = m_conditional[row.index].sample(u1);
-  return {col.x, row.x, row.pdf * col.pdf};
+  Distribution1D::Sample r = m_marginal.sample(u2);
+  APPARATUS_CHECK(m_rowIntegral[r.index] > 0);
+  Distribution1D::Sample col = Distribution1D::sampleTable(row(r.index), u1);
+  return {col.x, r.x, r.pdf * col.pdf};
 }
 
 double Distribution2D::pdf(double u, double v) const {
   if (integral() <= 0) return 0;
-  auto row = std::size_t(
-      std::clamp(v * double(m_conditional.size()), 0.0, double(m_conditional.size() - 1)));
-  const Distribution1D& cond = m_conditional[row];
-  auto col = std::size_t(std::clamp(u * double(cond.size()), 0.0, double(cond.size() - 1)));
+  auto r = std::size_t(std::clamp(v * double(m_height), 0.0, double(m_height - 1)));
+  if (!(m_rowIntegral[r] > 0)) return 0;
+  auto col = std::size_t(std::clamp(u * double(m_width), 0.0, double(m_width - 1)));
+  const CdfTable t = row(r);
   // The same product, in the same order, as sample() reports.
-  return m_marginal.cellPdf(row) * cond.cellPdf(col);
+  return m_marginal.cellPdf(r) * Distribution1D::densityBetween(t.cdf[col], t.cdf[col + 1], m_width);
 }
 
 }  // namespace apparatus::renderer

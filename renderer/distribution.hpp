@@ -22,6 +22,14 @@
 
 namespace apparatus::renderer {
 
+// A CDF over n cells and its guide table, as both distributions store them: cdf[0..n] (the
+// last entry 1), guide[0..n-1].
+struct CdfTable {
+  const float* cdf;
+  const std::uint32_t* guide;
+  std::size_t n;
+};
+
 class Distribution1D {
  public:
   Distribution1D() = default;
@@ -33,6 +41,10 @@ class Distribution1D {
     std::size_t index = 0;
   };
   Sample sample(double u) const;
+  // What sample() does, on any table with a positive integral.
+  static Sample sampleTable(const CdfTable& table, double u);
+  // Fills cdf (n + 1 entries) and guide (n) for values; returns their integral.
+  static double buildTable(std::span<const double> values, float* cdf, std::uint32_t* guide);
   double pdf(double x) const;
   double integral() const { return m_integral; }
   std::size_t size() const { return m_guide.size(); }
@@ -43,8 +55,16 @@ class Distribution1D {
 
  private:
   double densityBetween(float lower, float upper) const {
-    return float((double(upper) - double(lower)) * double(m_guide.size()));
+    return densityBetween(lower, upper, m_guide.size());
   }
+
+ public:
+  // The density a cell of a table of n cells reports, from its two CDF entries.
+  static double densityBetween(float lower, float upper, std::size_t n) {
+    return float((double(upper) - double(lower)) * double(n));
+  }
+
+ private:
 
   std::vector<float> m_cdf;            // size n + 1: the CDF at each cell's lower edge, then 1
   std::vector<std::uint32_t> m_guide;  // m_guide[j]: the cell holding u = j / n
@@ -66,7 +86,16 @@ class Distribution2D {
   double integral() const { return m_marginal.integral(); }
 
  private:
-  std::vector<Distribution1D> m_conditional;
+  // The conditionals, row after row in two flat arrays (one row's CDF and guide are found by
+  // arithmetic rather than through a row object: a sample's chain of dependent loads is the
+  // cost of drawing from a probe's tables).
+  CdfTable row(std::size_t v) const {
+    return {m_cdf.data() + v * (m_width + 1), m_guide.data() + v * m_width, m_width};
+  }
+  std::size_t m_width = 0, m_height = 0;
+  std::vector<float> m_cdf;            // height rows of width + 1
+  std::vector<std::uint32_t> m_guide;  // height rows of width
+  std::vector<double> m_rowIntegral;
   Distribution1D m_marginal;
 };
 
