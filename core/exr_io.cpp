@@ -17,6 +17,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <map>
 #include <mutex>
 #include <vector>
 
@@ -166,10 +167,49 @@ Image readExr(const std::filesystem::path& path, const ImageLimits& limits) {
   return readExrMemory(bytes, path.string(), limits);
 }
 
-void writeExr(const std::filesystem::path& path, const Image& image, const ExrWriteOptions& options) {
-  APPARATUS_CHECK(!image.empty());
+namespace {
+
+// Runs write(temporary path) and renames the file into place; OpenEXR's exceptions become an
+// Error naming `path` (a full disk or a read-only folder by its errno).
+template <typename Write>
+void writeAtomically(const std::filesystem::path& path, Write&& write) {
   AtomicFile out(path);
   try {
+    write(out.path());
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception& e) {
+    int saved = errno;
+    if (saved == ENOSPC || saved == EDQUOT || saved == EFBIG || saved == EACCES || saved == EROFS)
+      failWrite(path, saved);
+    throw Error("file.write", fmt::format("cannot write OpenEXR file: {}", e.what()),
+                FileLoc{path.string()});
+  }
+  out.commit();
+}
+
+}  // namespace
+
+void copyExrWithAttributes(const std::filesystem::path& source, const std::filesystem::path& target,
+                           const std::map<std::string, std::string>& attributes) {
+  const ImageLimits limits;
+  std::string bytes =
+      readFile(source, std::size_t(limits.maxPixels) * 4 * 8 + (std::size_t(1) << 20));
+  scanExrHeader(bytes, source.string(), limits);
+  writeAtomically(target, [&](const std::filesystem::path& temp) {
+    MemoryIStream stream(bytes, source.string());
+    Imf::InputFile in(stream);
+    Imf::Header header = in.header();
+    for (const auto& [key, value] : attributes)
+      if (!isStandardAttribute(key)) header.insert(key, Imf::StringAttribute(value));
+    Imf::OutputFile file(temp.c_str(), header);
+    file.copyPixels(in);
+  });
+}
+
+void writeExr(const std::filesystem::path& path, const Image& image, const ExrWriteOptions& options) {
+  APPARATUS_CHECK(!image.empty());
+  writeAtomically(path, [&](const std::filesystem::path& temp) {
     Imf::Header header(image.width(), image.height());
     header.compression() = Imf::ZIP_COMPRESSION;
     for (const auto& [key, value] : image.attributes())
@@ -193,21 +233,10 @@ void writeExr(const std::filesystem::path& path, const Image& image, const ExrWr
                                             sizeof(Imath::half) * std::size_t(image.width())));
       }
     }
-    {
-      Imf::OutputFile file(out.path().c_str(), header);
-      file.setFrameBuffer(frameBuffer);
-      file.writePixels(image.height());
-    }
-  } catch (const Error&) {
-    throw;
-  } catch (const std::exception& e) {
-    int saved = errno;
-    if (saved == ENOSPC || saved == EDQUOT || saved == EFBIG || saved == EACCES || saved == EROFS)
-      failWrite(path, saved);
-    throw Error("file.write", fmt::format("cannot write OpenEXR file: {}", e.what()),
-                FileLoc{path.string()});
-  }
-  out.commit();
+    Imf::OutputFile file(temp.c_str(), header);
+    file.setFrameBuffer(frameBuffer);
+    file.writePixels(image.height());
+  });
 }
 
 }  // namespace apparatus::core

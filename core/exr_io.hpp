@@ -11,6 +11,7 @@
 #include "core/image_info.hpp"
 
 #include <filesystem>
+#include <map>
 #include <set>
 #include <string>
 #include <string_view>
@@ -32,5 +33,10 @@ Image readExrMemory(std::string_view bytes, const std::string& name, const Image
 ImageInfo probeExrMemory(std::string_view bytes, const std::string& name);
 // Written atomically (temporary file + rename). Attributes become EXR string attributes.
 void writeExr(const std::filesystem::path& path, const Image& image, const ExrWriteOptions& options = {});
+// A copy of the EXR file `source` at `target` (written atomically) whose header has these
+// string attributes set as well; the pixels' compressed chunks are copied, not encoded again,
+// so the file is what writeExr gives for the same pixels and attributes at a fraction of the cost.
+void copyExrWithAttributes(const std::filesystem::path& source, const std::filesystem::path& target,
+                           const std::map<std::string, std::string>& attributes);
 
 }  // namespace apparatus::core

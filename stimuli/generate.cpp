@@ -212,28 +212,43 @@ static ManifestStimulus writeStimulus(const fs::path& dir, const p::StimulusSpec
   mask.bitDepth = spec.stimulus.tonemap.pngBits;
   mask.encodeSrgb = false;
   std::vector<std::array<ManifestFile, 3>> files(base.frameCount());
-  auto writeFrame = [&](std::size_t i) {
-    const int frame = base.frameIndices[i];
-    core::Image linear = applyManipulations(base.frame(i), spec.stimulus.manipulations, protocolSeed);
-    tagImage(linear, spec, frame);
-    const std::string stem = fmt::format("{}/frame-{:03}", spec.id, frame);
-    core::ExrWriteOptions exr;
-    exr.pixelType = core::ExrPixelType::Half;
-    core::writeExr(dir / (stem + ".exr"), linear, exr);
-    core::Image shown = toneMap(linear, display);
-    core::writePng(dir / (stem + ".png"), shown, png);
-    core::Image alpha = shown.selectChannels({"A"});
-    alpha.attributes().clear();
-    std::string alphaName = fmt::format("{}/mask-{:03}.png", spec.id, frame);
-    core::Image maskImage(alpha.width(), alpha.height(), {"Y"});
-    std::copy(alpha.channel("A").begin(), alpha.channel("A").end(), maskImage.channel("Y").begin());
-    core::writePng(dir / alphaName, maskImage, mask);
-    files[i] = {fileEntry(dir, stem + ".exr", "exr", frame), fileEntry(dir, stem + ".png", "png", frame),
-                fileEntry(dir, alphaName, "mask", frame)};
+  // A rock shows most poses at two frames, from one image: it is manipulated, tone-mapped and
+  // encoded once; the second frame's EXR copies the first's compressed pixels under its own
+  // header (the same bytes an encoding would give).
+  std::vector<std::vector<std::size_t>> framesOf(base.images.size());
+  for (std::size_t i = 0; i < base.frameCount(); ++i) framesOf[base.imageOf[i]].push_back(i);
+  auto writeImage = [&](std::size_t image) {
+    if (framesOf[image].empty()) return;
+    core::Image linear = applyManipulations(base.images[image], spec.stimulus.manipulations, protocolSeed);
+    core::Image shown;
+    fs::path firstExr;
+    for (std::size_t i : framesOf[image]) {
+      const int frame = base.frameIndices[i];
+      tagImage(linear, spec, frame);
+      const std::string stem = fmt::format("{}/frame-{:03}", spec.id, frame);
+      if (firstExr.empty()) {
+        core::ExrWriteOptions exr;
+        exr.pixelType = core::ExrPixelType::Half;
+        core::writeExr(dir / (stem + ".exr"), linear, exr);
+        firstExr = dir / (stem + ".exr");
+        shown = toneMap(linear, display);
+      } else {
+        core::copyExrWithAttributes(firstExr, dir / (stem + ".exr"), linear.attributes());
+        shown.attributes() = linear.attributes();  // as toneMap() gives them
+      }
+      core::writePng(dir / (stem + ".png"), shown, png);
+      core::Image maskImage(shown.width(), shown.height(), {"Y"});
+      const auto alpha = shown.channel("A");
+      std::copy(alpha.begin(), alpha.end(), maskImage.channel("Y").begin());
+      std::string alphaName = fmt::format("{}/mask-{:03}.png", spec.id, frame);
+      core::writePng(dir / alphaName, maskImage, mask);
+      files[i] = {fileEntry(dir, stem + ".exr", "exr", frame), fileEntry(dir, stem + ".png", "png", frame),
+                  fileEntry(dir, alphaName, "mask", frame)};
+    }
   };
   tbb::task_arena arena(std::max(1, threads));
   arena.execute([&] {
-    tbb::parallel_for(std::size_t(0), base.frameCount(), [&](std::size_t i) { writeFrame(i); });
+    tbb::parallel_for(std::size_t(0), framesOf.size(), [&](std::size_t image) { writeImage(image); });
   });
   for (const auto& frameFiles : files) entry.files.insert(entry.files.end(), frameFiles.begin(), frameFiles.end());
   return entry;

@@ -1,5 +1,6 @@
 #include "core/error.hpp"
 #include "core/exr_io.hpp"
+#include "core/file_io.hpp"
 #include "core/image_io.hpp"
 #include "support/run_command.hpp"
 
@@ -48,6 +49,30 @@ TEST_CASE("EXR half channels round within half precision; Z stays float", "[core
   for (std::size_t i = 0; i < a.size(); ++i) REQUIRE(std::abs(a[i] - b[i]) <= 1e-3f * std::abs(a[i]) + 1e-7f);
   auto za = image.channel("Z"), zb = back.channel("Z");
   for (std::size_t i = 0; i < za.size(); ++i) REQUIRE(za[i] == zb[i]);
+}
+
+TEST_CASE("an EXR copied with new attributes is the file writing it would give", "[core][exr]") {
+  // A rock's second frame of a pose copies the first's compressed pixels under its own header.
+  apparatus::test::TempDir dir;
+  Image image = makeTestImage();
+  writeExr(dir / "first.exr", image, {ExrPixelType::Half});
+  Image second = image;
+  second.attributes()["stimulus_id"] = "another";
+  second.attributes()["frame"] = "23";
+  writeExr(dir / "written.exr", second, {ExrPixelType::Half});
+  copyExrWithAttributes(dir / "first.exr", dir / "copied.exr", second.attributes());
+  CHECK(readFile(dir / "copied.exr") == readFile(dir / "written.exr"));
+  CHECK(readExr(dir / "copied.exr").attributes().at("frame") == "23");
+  // A source that is not an EXR is an error naming it; nothing is left at the target.
+  writeFileAtomic(dir / "bad.exr", "not an EXR file at all");
+  try {
+    copyExrWithAttributes(dir / "bad.exr", dir / "out.exr", {});
+    FAIL("no error");
+  } catch (const Error& e) {
+    CHECK(e.code() == "image.not-exr");
+    CHECK(e.format().find("bad.exr") != std::string::npos);
+  }
+  CHECK(!std::filesystem::exists(dir / "out.exr"));
 }
 
 TEST_CASE("EXR reader applies the image limits", "[core][exr]") {
