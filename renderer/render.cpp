@@ -394,7 +394,6 @@ struct PixelAccumulator {
   }
   // The factor that turns the plain sums' means into the pixel's values: 1 unless decoupled.
   double coverageScale() const { return decoupled() ? coverage() / (hits / n) : 1.0; }
-  bool hasVariance() const { return radianceVaries() || coverageVaries(); }
   bool blocksComplete() const { return n == kBlocks * blockSize && blockSize > 1; }
 
   // Variance of the pixel mean: from the block means when every block is complete (and
@@ -474,27 +473,26 @@ struct PixelAccumulator {
                                   std::sqrt(shownVarianceOfMean(c, under)));
     return worst;
   }
-  // Before the count doubles: pairs of blocks merge into the first half, the second half
-  // empties for the new samples.
   // Whether, in the worst channel as shown over `under`, the coverage's part of the variance
   // is worth more camera rays: it falls by at least half when their count doubles, at
   // kCameraRayCost of a sample each, against half the shading's part for doubling the samples.
   bool coverageWorthRays(const DisplayTransform& display, double under) const;
+  // Before a count doubles: pairs of blocks merge into the first half, the second half empties
+  // for the new samples (or camera rays).
+  static void mergeBlockHits(std::uint32_t* hitsOf) {
+    for (int b = 0; b < kBlocks / 2; ++b) hitsOf[b] = hitsOf[2 * b] + hitsOf[2 * b + 1];
+    for (int b = kBlocks / 2; b < kBlocks; ++b) hitsOf[b] = 0;
+  }
   void doubleCoverageBlocks() {
-    for (int b = 0; b < kBlocks / 2; ++b)
-      coverageBlockHits[b] = coverageBlockHits[2 * b] + coverageBlockHits[2 * b + 1];
-    for (int b = kBlocks / 2; b < kBlocks; ++b) coverageBlockHits[b] = 0;
+    mergeBlockHits(coverageBlockHits);
     coverageBlockSize *= 2;
   }
   void doubleBlocks() {
-    for (int b = 0; b < kBlocks / 2; ++b) {
+    for (int b = 0; b < kBlocks / 2; ++b)
       for (int c = 0; c < 3; ++c) block[b][c] = block[2 * b][c] + block[2 * b + 1][c];
-      blockHits[b] = blockHits[2 * b] + blockHits[2 * b + 1];
-    }
-    for (int b = kBlocks / 2; b < kBlocks; ++b) {
+    for (int b = kBlocks / 2; b < kBlocks; ++b)
       for (int c = 0; c < 3; ++c) block[b][c] = 0;
-      blockHits[b] = 0;
-    }
+    mergeBlockHits(blockHits);
     blockSize *= 2;
   }
 };

@@ -188,8 +188,9 @@ static void tagImage(core::Image& image, const p::StimulusSpec& spec, int frame)
 }
 
 // The frames are written in parallel, on `threads` threads (their files are independent; the
-// manifest lists them in frame order whichever finishes first). Encoding a frame's EXR and PNGs
-// and hashing them took about a seventh of its render's time, on one core while the other idled.
+// manifest lists them in frame order whichever finishes first): encoding a frame's EXR and PNGs
+// and hashing them costs about a seventh of its render's time, which one core alone added to
+// the set's wall time while the other idled.
 static ManifestStimulus writeStimulus(const fs::path& dir, const p::StimulusSpec& spec, const BaseFrames& base,
                                       double exposure, std::uint64_t protocolSeed, int threads) {
   const fs::path stimulusDir = dir / spec.id;
