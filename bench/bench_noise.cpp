@@ -132,7 +132,10 @@ int main(int argc, char** argv) {
     for (const auto& s : specs)
       if (std::abs(s.space.at("alpha_w") - f.alphaW) < 1e-3 && std::abs(s.space.at("ratio_n") - f.ratioN) < 1e-3)
         spec = &s;
-    if (!spec) continue;
+    if (!spec) {
+      fmt::print("no stimulus alpha_w {} ratio_n {} in the protocol\n", f.alphaW, f.ratioN);
+      continue;
+    }
     const renderer::Scene scene = stimuli::makeScene(spec->stimulus);
     renderer::RenderSettings shipped = stimuli::makeRenderSettings(
         spec->stimulus.render, stimuli::makeDisplayTransform(spec->stimulus.tonemap, exposure.exposure),
