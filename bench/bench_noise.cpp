@@ -17,6 +17,8 @@
 // Figures and what they show: docs/renderer.md, "How honest it is on the study's frames".
 //
 //   build/release/bench/bench_noise [--threads N] [--fixed-spp N] [--reference-noise X]
+#include "bench/study_frames.hpp"
+#include "core/error.hpp"
 #include "protocols/protocol.hpp"
 #include "protocols/stimulus_spec.hpp"
 #include "renderer/render.hpp"
@@ -29,13 +31,13 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <ctime>
 #include <cstring>
 #include <string>
 #include <vector>
 
 using namespace apparatus;
 using namespace apparatus::renderer;
+using apparatus::bench::cpuNow;
 
 namespace {
 
@@ -45,15 +47,16 @@ struct Options {
   double referenceNoise = 0.1;
 };
 
-double cpuNow() { return double(std::clock()) / CLOCKS_PER_SEC; }
-
 struct Tally {
   long values = 0, over3 = 0, over4 = 0;
   double sumZ = 0, sumZ2 = 0, worst = 0;
-  double sumError = 0, sumVariance = 0, sumReference = 0;  // for the relative mean error
+  // For the relative mean error. A pixel's three channels err together (the same samples), so
+  // the standard error of the summed errors adds theirs within a pixel (endPixel) before
+  // squaring: an upper bound, exact for channels that err in proportion.
+  double sumError = 0, sumVariance = 0, sumReference = 0, pixelSd = 0;
   void add(double z, double error, double variance, double reference) {
     sumError += error;
-    sumVariance += variance;
+    pixelSd += std::sqrt(variance);
     sumReference += reference;
     ++values;
     sumZ += z;
@@ -61,6 +64,10 @@ struct Tally {
     over3 += std::abs(z) > 3;
     over4 += std::abs(z) > 4;
     worst = std::max(worst, std::abs(z));
+  }
+  void endPixel() {
+    sumVariance += pixelSd * pixelSd;
+    pixelSd = 0;
   }
 };
 
@@ -78,13 +85,15 @@ void compare(const char* name, const Film& film, const Film& reference, double c
   for (std::size_t p = 0; p < reference.alpha.size(); ++p) {
     const float a = reference.alpha[p];
     if (!(a > 0)) continue;
+    Tally& group = a >= 0.999f ? interior : silhouette;
     for (int c = 0; c < 3; ++c) {
       const std::size_t i = 3 * p + std::size_t(c);
       const double v = double(film.variance[i]) + reference.variance[i];
       if (!(v > 0)) continue;
       const double z = (double(film.rgb[i]) - reference.rgb[i]) / std::sqrt(v);
-      (a >= 0.999f ? interior : silhouette).add(z, double(film.rgb[i]) - reference.rgb[i], v, reference.rgb[i]);
+      group.add(z, double(film.rgb[i]) - reference.rgb[i], v, reference.rgb[i]);
     }
+    group.endPixel();
   }
   fmt::print("   {:9} spp mean {:6.1f}, {:6.1f} CPU-s\n", name, film.stats.sppMean, cpu);
   printTally("interior", interior);
@@ -92,6 +101,8 @@ void compare(const char* name, const Film& film, const Film& reference, double c
 }
 
 }  // namespace
+
+static void run(const Options& o);
 
 int main(int argc, char** argv) {
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
@@ -115,6 +126,19 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
+  if (o.threads < 1 || o.fixedSpp < 1 || !(o.referenceNoise > 0)) {
+    std::fprintf(stderr, "bench_noise: --threads and --fixed-spp must be at least 1, --reference-noise above 0\n");
+    return 2;
+  }
+  try {
+    run(o);
+  } catch (const core::Error& e) {
+    std::fprintf(stderr, "bench_noise: %s\n", e.what());
+    return 1;
+  }
+}
+
+static void run(const Options& o) {
   protocols::Protocol protocol = protocols::load(APPARATUS_SOURCE_DIR "/protocols/hazy-gloss-rating.yaml");
   std::vector<protocols::StimulusSpec> specs = protocols::expand(protocol);
   const stimuli::SetExposure exposure = stimuli::computeSetExposure(protocol, false);
@@ -128,10 +152,7 @@ int main(int argc, char** argv) {
   };
   const Frame frames[] = {{0.0833, 5.0 / 6, 0, "sharp corner"}, {0.2, 1.0 / 6, 17, "hazy corner"}};
   for (const Frame& f : frames) {
-    const protocols::StimulusSpec* spec = nullptr;
-    for (const auto& s : specs)
-      if (std::abs(s.space.at("alpha_w") - f.alphaW) < 1e-3 && std::abs(s.space.at("ratio_n") - f.ratioN) < 1e-3)
-        spec = &s;
+    const protocols::StimulusSpec* spec = bench::studyStimulus(specs, f.alphaW, f.ratioN);
     if (!spec) {
       fmt::print("no stimulus alpha_w {} ratio_n {} in the protocol\n", f.alphaW, f.ratioN);
       continue;

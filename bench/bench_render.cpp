@@ -17,6 +17,7 @@
 //
 //   build/release/bench/bench_render [--quick] [--no-cycles] [--no-study] [--threads N]
 //                                    [--compare-size N] [--reference-spp N] [--study-frames N]
+#include "bench/study_frames.hpp"
 #include "core/exr_io.hpp"
 #include "core/file_io.hpp"
 #include "core/rng.hpp"
@@ -49,6 +50,7 @@
 
 using namespace apparatus;
 using namespace apparatus::renderer;
+using apparatus::bench::cpuNow;
 namespace fs = std::filesystem;
 
 namespace {
@@ -65,12 +67,6 @@ struct Options {
 
 double now() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-
-// CPU seconds used by this process, all threads. On a machine shared with other work the wall
-// time includes waiting for a core; rates per CPU second do not.
-double cpuNow() {
-  return double(std::clock()) / CLOCKS_PER_SEC;
 }
 
 double median(std::vector<double> v) {
@@ -504,11 +500,7 @@ void studySet(const Options& o) {
       specs.size(), ProbeReflection::cachedTables(), setupWall, setupCpu);
   double total = 0, totalCpu = 0;
   for (const Frame& f : frames) {
-    const protocols::StimulusSpec* spec = nullptr;
-    for (const auto& s : specs)
-      if (std::abs(s.space.at("alpha_w") - f.alphaW) < 1e-3 &&
-          std::abs(s.space.at("ratio_n") - f.ratioN) < 1e-3)
-        spec = &s;
+    const protocols::StimulusSpec* spec = bench::studyStimulus(specs, f.alphaW, f.ratioN);
     if (!spec) {
       fmt::print("   no stimulus alpha_w {} ratio_n {} in the protocol\n", f.alphaW, f.ratioN);
       continue;
