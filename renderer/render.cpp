@@ -345,12 +345,26 @@ std::uint32_t roundUpToPowerOfTwo(std::uint32_t x);
 // net), at most maxSpp.
 std::uint32_t firstSamples(const RenderSettings& settings);
 
-// Running sums of one pixel. Besides the plain sums, the samples are kept in kBlocks
-// consecutive blocks of equal size: with power-of-two counts each block is itself a
-// (0, m, 2)-net of the pixel's Sobol stream, and the spread of the block means estimates the
+// Running sums of one pixel. Besides the plain sums, the samples are kept in consecutive
+// blocks of equal power-of-two size b, aligned on multiples of b, so that each block is itself
+// a (0, m, 2)-net of the pixel's Sobol stream, and the spread of the block means estimates the
 // error of the stratified estimate honestly (the i.i.d. sample variance over-estimates it by
-// about 2.4x in the interior of a hazy-gloss blob).
+// about 2.4x in the interior of a hazy-gloss blob). A pixel's count is a power of two 16b
+// (kBlocks blocks of b) or, on its way to the next, 20b, 24b or 28b (the first 16 blocks a net
+// of 16b, the next 4 one of 4b, and so on: see nextCount); the next power of two merges pairs of
+// blocks.
 constexpr int kBlocks = 16;
+constexpr int kStepBlocks = 4;
+constexpr int kMaxBlocks = 2 * kBlocks - kStepBlocks;
+
+// The number of complete blocks of `size` samples that `count` samples make, when they are
+// 16, 20, 24 or 28 blocks of more than one sample; 0 otherwise (the estimate is then the i.i.d.
+// one).
+int completeBlocks(std::uint32_t count, std::uint32_t size) {
+  if (size <= 1 || count % size != 0) return 0;
+  const std::uint32_t k = count / size;
+  return k >= kBlocks && k <= kMaxBlocks && k % kStepBlocks == 0 ? int(k) : 0;
+}
 
 struct PixelAccumulator {
   double sum[3] = {0, 0, 0};
@@ -360,16 +374,16 @@ struct PixelAccumulator {
   double normal[3] = {0, 0, 0};
   double depth = 0;
   double layers[kMaxLayers][3] = {};
-  double block[kBlocks][3] = {};
-  std::uint32_t blockHits[kBlocks] = {};  // samples of each block that hit the object
+  double block[kMaxBlocks][3] = {};
+  std::uint32_t blockHits[kMaxBlocks] = {};  // samples of each block that hit the object
   std::uint32_t blockSize = 1;            // samples per block
   std::uint32_t n = 0;
   // The coverage of the pixel's footprint from the camera rays of its samples 0 .. coverageN - 1
-  // (traced alone, without their paths, beyond sample n), in kBlocks blocks like the samples'.
+  // (traced alone, without their paths, beyond sample n), in blocks like the samples'.
   // In use when coverageN > n: see decoupled().
   std::uint32_t coverageN = 0;
   std::uint32_t coverageHits = 0;
-  std::uint32_t coverageBlockHits[kBlocks] = {};
+  std::uint32_t coverageBlockHits[kMaxBlocks] = {};
   std::uint32_t coverageBlockSize = 1;
 
   double mean(int c) const { return sum[c] / n; }
@@ -394,7 +408,7 @@ struct PixelAccumulator {
   }
   // The factor that turns the plain sums' means into the pixel's values: 1 unless decoupled.
   double coverageScale() const { return decoupled() ? coverage() / (hits / n) : 1.0; }
-  bool blocksComplete() const { return n == kBlocks * blockSize && blockSize > 1; }
+  int blocksComplete() const { return completeBlocks(n, blockSize); }
 
   // Variance of the pixel mean: from the block means when every block is complete (and
   // holds more than one sample), else the i.i.d. estimate.
@@ -415,13 +429,13 @@ struct PixelAccumulator {
   void splitVariance(int c, double under, double& shading, double& cover) const {
     const double own = hits / n, hitMean = sum[c] / hits;
     double v;
-    if (blocksComplete()) {
+    if (const int k = blocksComplete()) {
       double ss = 0;
-      for (int b = 0; b < kBlocks; ++b) {
+      for (int b = 0; b < k; ++b) {
         const double d = (block[b][c] - hitMean * blockHits[b]) / blockSize;
         ss += d * d;
       }
-      v = ss / (kBlocks * (kBlocks - 1));
+      v = ss / (k * (k - 1));
     } else {
       v = std::max(0.0, sumSq[c] - hits * hitMean * hitMean) / (double(n) * (n - 1));
     }
@@ -431,13 +445,13 @@ struct PixelAccumulator {
     const std::uint32_t* rayHits = dec ? coverageBlockHits : blockHits;
     const std::uint32_t size = dec ? coverageBlockSize : blockSize, count = dec ? coverageN : n;
     double va;
-    if (count == kBlocks * size && size > 1) {
+    if (const int k = completeBlocks(count, size)) {
       double ss = 0;
-      for (int b = 0; b < kBlocks; ++b) {
+      for (int b = 0; b < k; ++b) {
         const double d = double(rayHits[b]) / size - a;
         ss += d * d;
       }
-      va = ss / (kBlocks * (kBlocks - 1));
+      va = ss / (k * (k - 1));
     } else {
       va = a * (1 - a) / (count - 1);
     }
@@ -451,17 +465,18 @@ struct PixelAccumulator {
       return shading + cover;
     }
     const double m = shownMean(c, under);
-    if (!blocksComplete()) {
+    const int k = blocksComplete();
+    if (!k) {
       const double misses = n - hits;
       const double sumV = sum[c] + misses * under, sumV2 = sumSq[c] + misses * under * under;
       return std::max(0.0, (sumV2 - sumV * m) / (n - 1)) / n;
     }
     double ss = 0;
-    for (int b = 0; b < kBlocks; ++b) {
+    for (int b = 0; b < k; ++b) {
       const double d = (block[b][c] + double(blockSize - blockHits[b]) * under) / blockSize - m;
       ss += d * d;
     }
-    return ss / (kBlocks * (kBlocks - 1));
+    return ss / (k * (k - 1));
   }
   // Standard error of the display value in 8-bit code values, the worst channel, of the pixel
   // as shown over a background of radiance `under` (0: over black).
@@ -477,20 +492,20 @@ struct PixelAccumulator {
   // is worth more camera rays: it falls by at least half when their count doubles, at
   // kCameraRayCost of a sample each, against half the shading's part for doubling the samples.
   bool coverageWorthRays(const DisplayTransform& display, double under) const;
-  // Before a count doubles: pairs of blocks merge into the first half, the second half empties
-  // for the new samples (or camera rays).
+  // Before a count grows past kMaxBlocks blocks: pairs of blocks merge into the first half,
+  // the rest empties for the new samples (or camera rays).
   static void mergeBlockHits(std::uint32_t* hitsOf) {
-    for (int b = 0; b < kBlocks / 2; ++b) hitsOf[b] = hitsOf[2 * b] + hitsOf[2 * b + 1];
-    for (int b = kBlocks / 2; b < kBlocks; ++b) hitsOf[b] = 0;
+    for (int b = 0; b < kMaxBlocks / 2; ++b) hitsOf[b] = hitsOf[2 * b] + hitsOf[2 * b + 1];
+    for (int b = kMaxBlocks / 2; b < kMaxBlocks; ++b) hitsOf[b] = 0;
   }
   void doubleCoverageBlocks() {
     mergeBlockHits(coverageBlockHits);
     coverageBlockSize *= 2;
   }
   void doubleBlocks() {
-    for (int b = 0; b < kBlocks / 2; ++b)
+    for (int b = 0; b < kMaxBlocks / 2; ++b)
       for (int c = 0; c < 3; ++c) block[b][c] = block[2 * b][c] + block[2 * b + 1][c];
-    for (int b = kBlocks / 2; b < kBlocks; ++b)
+    for (int b = kMaxBlocks / 2; b < kMaxBlocks; ++b)
       for (int c = 0; c < 3; ++c) block[b][c] = 0;
     mergeBlockHits(blockHits);
     blockSize *= 2;
@@ -644,7 +659,7 @@ void samplePixel(const FrameContext& ctx, PixelSampler& sampler, int x, int y,
       tracePath(ctx, sampler, rasterX[k], rasterY[k],
                 {cameraRays[k], traced[k], found[k] ? &hits[k] : nullptr}, s, scratch);
       rays += s.rays;
-      auto b = std::min<std::uint32_t>(kBlocks - 1, acc.n / acc.blockSize);
+      auto b = std::min<std::uint32_t>(kMaxBlocks - 1, acc.n / acc.blockSize);
       for (int c = 0; c < 3; ++c) {
         double r = s.radiance[c];
         acc.sum[c] += r;
@@ -672,14 +687,14 @@ void extendCoverage(const FrameContext& ctx, int x, int y, int width, PixelAccum
     acc.coverageN = acc.n;
     acc.coverageHits = std::uint32_t(acc.hits);
     acc.coverageBlockSize = acc.blockSize;
-    std::copy(acc.blockHits, acc.blockHits + kBlocks, acc.coverageBlockHits);
+    std::copy(acc.blockHits, acc.blockHits + kMaxBlocks, acc.coverageBlockHits);
   }
   const std::uint32_t from = acc.coverageN, to = 2 * from;
-  if (from == kBlocks * acc.coverageBlockSize) acc.doubleCoverageBlocks();
+  while (to > kMaxBlocks * acc.coverageBlockSize) acc.doubleCoverageBlocks();
   traceCameraRays(ctx, x, y, width, from, to, rays, [&](std::uint32_t i, bool found) {
     if (found) {
       acc.coverageHits += 1;
-      acc.coverageBlockHits[std::min<std::uint32_t>(kBlocks - 1, i / acc.coverageBlockSize)] += 1;
+      acc.coverageBlockHits[std::min<std::uint32_t>(kMaxBlocks - 1, i / acc.coverageBlockSize)] += 1;
     }
     return true;
   });
@@ -727,6 +742,35 @@ bool needsMoreSamples(const RenderSettings& settings, double noise, std::uint32_
   const bool edge = coverageVaries || (neighbours & kCoverageVaries) ||
                     (neighbours != 0 && !radianceVaries);
   return edge && n < std::min(kEdgeSpp, maxSpp);
+}
+
+// The count a pixel that needs more samples goes on to. A pixel of 16b samples (kBlocks blocks
+// of b) goes on to 32b, the next power of two, in steps of 4b: where only its noise holds it
+// back (not the edge's floor), to the first step at which the noise it has predicts the target
+// (the variance of the block estimate's mean falls as the number of blocks grows), and from
+// there a step at a time. Doubling alone takes 1.4 times the samples a pixel needs on average;
+// the steps end nearer, and a pixel that misses the target at a step continues to the same 32b
+// it would have taken.
+std::uint32_t nextCount(const RenderSettings& settings, const PixelAccumulator& acc, double noise,
+                        std::uint8_t neighbours) {
+  const auto maxSpp = std::uint32_t(settings.maxSpp);
+  const std::uint32_t n = acc.n, b = acc.blockSize, k = n / b;
+  // Counts other than 16b..28b in steps of 4b are maxSpp (or below the first pass's 16).
+  if (n % b != 0 || k < kBlocks || k > kMaxBlocks || k % kStepBlocks != 0)
+    return std::min(2 * n, maxSpp);
+  const std::uint32_t doubled = std::min(2 * kBlocks * b, maxSpp);
+  // The edge's floor: straight on to it. Pixels whose coverage varies keep doubling: at the
+  // silhouettes of hazy materials the estimate is not reliable enough to be looked at more often
+  // (docs/renderer.md, "How honest it is on the study's frames").
+  if (acc.coverageVaries() ||
+      needsMoreSamples(settings, 0.0, n, acc.radianceVaries(), acc.coverageVaries(), neighbours))
+    return doubled;
+  const double t = settings.noiseTarget;
+  const double need = double(n) * (noise * noise) / (t * t);
+  for (std::uint32_t step = n + kStepBlocks * b; step < 2 * kBlocks * b && step < maxSpp;
+       step += kStepBlocks * b)
+    if (double(step) >= need) return step;
+  return doubled;
 }
 
 // Whether every sample of pixel (x, y), wherever the filter puts it, is a camera ray that
@@ -833,9 +877,9 @@ void secondPassPixel(const FrameContext& ctx, int x, int y, Film& film, std::uin
       continue;
     }
     if (!needsMore(noise, acc.n, acc.radianceVaries(), acc.coverageVaries(), acc.hits > 0)) break;
-    const std::uint32_t next = std::min(2 * acc.n, maxSpp);
+    const std::uint32_t next = nextCount(settings, acc, noise, neighbours);
     while (acc.decoupled() && acc.coverageN < next) extendCoverage(ctx, x, y, film.width, acc, rays);
-    if (acc.n == kBlocks * acc.blockSize) acc.doubleBlocks();
+    while (next > kMaxBlocks * acc.blockSize) acc.doubleBlocks();
     samplePixel(ctx, sampler, x, y, acc, next, rays);
     noise = acc.noise(settings.display, ctx.shownUnder);
   }

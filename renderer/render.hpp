@@ -50,7 +50,7 @@ class Renderer {
   // pixels beyond it trace their first samples again (to the same sums).
   static constexpr std::uint64_t kKeptSumsBytes = 48ull << 20;
   // The most one pixel's kept sums take.
-  static constexpr std::uint64_t kKeptSumsBytesPerPixel = 840;
+  static constexpr std::uint64_t kKeptSumsBytesPerPixel = 1224;
   // The table, built on first use; null when usesProbeTable(settings) is false.
   const ProbeReflection* probeTable(const RenderSettings& settings) const;
 

@@ -418,6 +418,23 @@ TEST_CASE("adaptive sampling reaches the noise target and its noise estimate is 
   CHECK(film.stats.convergedFraction > 0.8);
   CHECK(film.stats.sppMax > 16);
 
+  // Pixels that only their noise holds back go from 16b samples towards 32b in steps of 4b and
+  // stop at the first that meets the target; pixels whose coverage varies keep doubling.
+  int stepped = 0;
+  for (std::size_t p = 0; p < film.spp.size(); ++p) {
+    std::uint32_t n = film.spp[p], b = 1;
+    while (n % (2 * b) == 0 && n / (2 * b) >= 16) b *= 2;
+    const std::uint32_t k = n / b;
+    CAPTURE(p, n, film.alpha[p]);
+    CHECK(((k == 16 || k == 20 || k == 24 || k == 28) && n % b == 0));
+    if (k != 16) {
+      ++stepped;
+      CHECK(film.noise[p] <= 2.0);
+      CHECK(film.alpha[p] == 1.0f);
+    }
+  }
+  CHECK(stepped > 10);
+
   // The spread of the display values over independent renders vs the reported noise: the
   // estimate is honest for independent samples (i.i.d. variance) and for scrambled Sobol
   // points (spread of block means; the i.i.d. variance would over-estimate it about 2x).
