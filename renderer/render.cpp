@@ -748,9 +748,10 @@ bool needsMoreSamples(const RenderSettings& settings, double noise, std::uint32_
 // of b) goes on to 32b, the next power of two, in steps of 4b: where only its noise holds it
 // back (not the edge's floor), to the first step at which the noise it has predicts the target
 // (the variance of the block estimate's mean falls as the number of blocks grows), and from
-// there a step at a time. Doubling alone takes 1.4 times the samples a pixel needs on average;
-// the steps end nearer, and a pixel that misses the target at a step continues to the same 32b
-// it would have taken.
+// there a step at a time. Doubling alone ends past the count a pixel needs by 1.44 on average
+// where needs spread evenly in log count (more in practice: docs/renderer.md); the steps end
+// nearer, and a pixel that misses the target at a step continues to the same 32b it would have
+// taken. Silhouette pixels keep doubling (below).
 std::uint32_t nextCount(const RenderSettings& settings, const PixelAccumulator& acc, double noise,
                         std::uint8_t neighbours) {
   const auto maxSpp = std::uint32_t(settings.maxSpp);
