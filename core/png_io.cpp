@@ -274,8 +274,8 @@ bool writeAll(png_structp png, png_infop info, const WriteJob* job) {
   // zlib level 2 with the Average filter on every row, not libpng's level 6 with each row's
   // filter chosen among five: a 512 x 512 stimulus frame encodes in 0.011 CPU-s instead of
   // 0.045 and comes out 118 KB instead of 95 KB. The hazy-gloss set writes 1200 such frames
-  // (and their masks): the default's compression took about 40 of its 2,460 CPU-s, for bytes
-  // that are under 4 % of the set's (the EXR files are the bulk).
+  // (and their masks): the default's compression took about 40 of its 2,460 CPU-s; the PNGs
+  // are about 4.4 % of the set's bytes (3.6 % before), the EXR files the bulk.
   png_set_compression_level(png, 2);
   png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_AVG);
   png_write_info(png, info);

@@ -357,13 +357,18 @@ constexpr int kBlocks = 16;
 constexpr int kStepBlocks = 4;
 constexpr int kMaxBlocks = 2 * kBlocks - kStepBlocks;
 
-// The number of complete blocks of `size` samples that `count` samples make, when they are
-// 16, 20, 24 or 28 blocks of more than one sample; 0 otherwise (the estimate is then the i.i.d.
-// one).
-int completeBlocks(std::uint32_t count, std::uint32_t size) {
-  if (size <= 1 || count % size != 0) return 0;
+// The number of blocks of `size` samples that `count` samples make when they are 16, 20, 24 or
+// 28 whole blocks (a power-of-two count or a step towards the next); 0 otherwise.
+int stepBlocks(std::uint32_t count, std::uint32_t size) {
+  if (count % size != 0) return 0;
   const std::uint32_t k = count / size;
   return k >= kBlocks && k <= kMaxBlocks && k % kStepBlocks == 0 ? int(k) : 0;
+}
+
+// The same, when the blocks hold more than one sample each, so that the block estimate applies;
+// 0 otherwise (the estimate is then the i.i.d. one).
+int completeBlocks(std::uint32_t count, std::uint32_t size) {
+  return size > 1 ? stepBlocks(count, size) : 0;
 }
 
 struct PixelAccumulator {
@@ -755,10 +760,9 @@ bool needsMoreSamples(const RenderSettings& settings, double noise, std::uint32_
 std::uint32_t nextCount(const RenderSettings& settings, const PixelAccumulator& acc, double noise,
                         std::uint8_t neighbours) {
   const auto maxSpp = std::uint32_t(settings.maxSpp);
-  const std::uint32_t n = acc.n, b = acc.blockSize, k = n / b;
+  const std::uint32_t n = acc.n, b = acc.blockSize;
   // Counts other than 16b..28b in steps of 4b are maxSpp (or below the first pass's 16).
-  if (n % b != 0 || k < kBlocks || k > kMaxBlocks || k % kStepBlocks != 0)
-    return std::min(2 * n, maxSpp);
+  if (!stepBlocks(n, b)) return std::min(2 * n, maxSpp);
   const std::uint32_t doubled = std::min(2 * kBlocks * b, maxSpp);
   // The edge's floor: straight on to it. Pixels whose coverage varies keep doubling: at the
   // silhouettes of hazy materials the estimate is not reliable enough to be looked at more often

@@ -426,7 +426,7 @@ TEST_CASE("adaptive sampling reaches the noise target and its noise estimate is 
     while (n % (2 * b) == 0 && n / (2 * b) >= 16) b *= 2;
     const std::uint32_t k = n / b;
     CAPTURE(p, n, film.alpha[p]);
-    CHECK(((k == 16 || k == 20 || k == 24 || k == 28) && n % b == 0));
+    CHECK((k == 16 || k == 20 || k == 24 || k == 28));
     if (k != 16) {
       ++stepped;
       CHECK(film.noise[p] <= 2.0);
