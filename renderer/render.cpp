@@ -65,6 +65,8 @@ struct FrameContext {
   int layerSetCount = 0;
   // The first bounce's control variate (renderer/probe_reflection.hpp), or null.
   const ProbeReflection* probe = nullptr;
+  // With it, a first vertex on a clear side takes no light sample (tracePath).
+  bool lightFromBsdfWhereClear = false;
   // The weight of each of its lobes (reflectance included) in the beauty image and each layer.
   double probeBeauty[ProbeReflection::kMaxLobes] = {};
   double probeLayers[kMaxLayers][ProbeReflection::kMaxLobes] = {};
@@ -159,6 +161,7 @@ void tracePath(const FrameContext& ctx, PixelSampler& sampler, double rasterX, d
   };
 
   bool leftObject = false;  // the ray left the last vertex through a clear side
+  bool lightSampled = true;  // the last vertex drew a light sample (its escape's MIS weight)
   // The probe's radiance and density in the direction of `ray`, when the first bounce's
   // control variate already looked them up (for the ray's escape, found again bit for bit).
   bool escapeKnown = false;
@@ -189,7 +192,7 @@ void tracePath(const FrameContext& ctx, PixelSampler& sampler, double rasterX, d
       double lightPdf = escapePdf;
       Rgb le = escapeKnown ? escapeRadiance : env.evalWithPdf(m, lightPdf);
       if (!isBlack(le)) {
-        double w = env.canSample() ? powerHeuristic(previousPdf, lightPdf) : 1.0;
+        double w = env.canSample() && lightSampled ? powerHeuristic(previousPdf, lightPdf) : 1.0;
         // The escaping direction was sampled at vertex - 1; its layer split is the
         // continuation ratio (vertex - 1 == 0) handled by addLight's "vertex > 0" branch.
         addLight(beta * le * w, vertex, nullptr);
@@ -249,10 +252,17 @@ void tracePath(const FrameContext& ctx, PixelSampler& sampler, double rasterX, d
       addProbeTerm(ctx, probeValues, 1.0, out);
     }
 
-    // Light sampling.
+    // Light sampling. Where the control variate applies and nothing can shadow the point (a
+    // clear side: no ray that leaves above it meets the object), the real first bounce and
+    // c_l differ only by the lobe at n against the blend of the nodes' lobes, a residual the
+    // BSDF sample alone estimates about as well: the light sample, its table search, texels,
+    // BSDF evaluation and integrand, took about a quarter of a study frame's time and hardly
+    // lowered its noise (docs/renderer.md, "Light transport"). Its numbers are drawn all the
+    // same, so that the BSDF sample's stay where they were.
     double lu1, lu2;
     sampler.next2D(lu1, lu2);
-    if (env.canSample()) {
+    const bool sampleLight = !(probe && clearAbove && ctx.lightFromBsdfWhereClear);
+    if (env.canSample() && sampleLight) {
       // The probe's radiance is looked up only for a direction the BSDF reflects.
       if (auto ls = env.sampleDirection(lu1, lu2)) {
         Vec3 wi = ctx.fromMap * ls->dir;
@@ -290,11 +300,19 @@ void tracePath(const FrameContext& ctx, PixelSampler& sampler, double rasterX, d
 
     // The control variate's estimate from a BSDF draw in direction m (map frame) of density
     // pdf, subtracted; the probe's radiance and density there are kept for the ray's escape.
+    // Without a light sample the BSDF draw is the only estimate, with weight 1.
     auto subtractBsdfDraw = [&](const Vec3& m, double pdf) {
       if (!probe->integrand(corners, m, probeValues)) return false;
-      escapeRadiance = env.evalWithPdf(m, escapePdf);
+      double weight = 1;
+      if (sampleLight) {
+        escapeRadiance = env.evalWithPdf(m, escapePdf);
+        weight = powerHeuristic(pdf, escapePdf);
+      } else {
+        escapeRadiance = env.eval(m);
+        escapePdf = 0;  // unused: the escape's weight is 1 too
+      }
       for (int l = 0; l < probe->lobeCount(); ++l) probeValues[l] = probeValues[l] * escapeRadiance;
-      addProbeTerm(ctx, probeValues, -powerHeuristic(pdf, escapePdf) / pdf, out);
+      addProbeTerm(ctx, probeValues, -weight / pdf, out);
       return true;
     };
 
@@ -322,6 +340,7 @@ void tracePath(const FrameContext& ctx, PixelSampler& sampler, double rasterX, d
     if (!layerParts.empty()) layerRatios(ctx, parts, continuationRatio);
     beta *= weight;
     previousPdf = bs->pdf;
+    lightSampled = sampleLight;
     if (vertex + 1 >= settings.rouletteDepth) {
       double q = std::min(1.0, maxComponent(beta));
       if (rouletteU >= q) return;
@@ -1014,9 +1033,12 @@ void Renderer::prepareFor(const RenderSettings& settings) const {
   // Skipping the rays that leave the object's convex hull pays once a frame's first pass
   // traces at least 32 camera samples per triangle; small frames (the set's exposure renders)
   // do without the set-up.
-  if (double(settings.width) * settings.height * firstSamples(settings) >=
-      32.0 * double(m_geometry->triangleCount()))
-    m_geometry->prepareClearSides();
+  if (framesUseClearSides(settings)) m_geometry->prepareClearSides();
+}
+
+bool Renderer::framesUseClearSides(const RenderSettings& settings) const {
+  return double(settings.width) * settings.height * firstSamples(settings) >=
+         32.0 * double(m_geometry->triangleCount());
 }
 
 Film Renderer::renderFrame(int frameIndex, const RenderSettings& settings) const {
@@ -1072,6 +1094,7 @@ Film Renderer::renderFrame(int frameIndex, const RenderSettings& settings) const
   }
 
   ctx.probe = probeTable(settings);
+  ctx.lightFromBsdfWhereClear = ctx.probe && framesUseClearSides(settings);
   if (ctx.probe) {
     const materials::WardLobes& lobes = ctx.probe->lobes();
     for (int l = 0; l < ctx.probe->lobeCount(); ++l) {

@@ -59,6 +59,12 @@ class Renderer {
   const EnvironmentLight& environment() const { return *m_environment; }
 
  private:
+  // Whether frames of these settings prepare the clear sides: a first pass of at least 32
+  // camera samples per triangle. With the probe table they also take no light sample at a
+  // first vertex on a clear side (render.cpp, tracePath), so the rule, not whether an
+  // earlier frame prepared them, decides, and a frame renders the same alone or after others.
+  bool framesUseClearSides(const RenderSettings& settings) const;
+
   Scene m_scene;
   std::unique_ptr<Geometry> m_geometry;
   std::unique_ptr<EnvironmentLight> m_environment;

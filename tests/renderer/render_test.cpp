@@ -752,6 +752,61 @@ TEST_CASE("the probe reflection table changes the noise of a render, not its mea
   CHECK(varTable < 0.2 * varPlain);
 }
 
+TEST_CASE("with the probe table, clear sides take no light sample and the mean is unchanged",
+          "[renderer][render][probe-table]") {
+  // At 64^2 and 256 spp the first pass traces enough camera samples per triangle for the
+  // clear sides, and with the table a first vertex on a clear side estimates what the control
+  // variate leaves with the BSDF sample alone. Against the full estimator without the table:
+  // per pixel within the two noise estimates, the same summed radiance, far less noise.
+  Scene scene;
+  scene.shape = BlobShape{3, 0.25, 3, 5};
+  scene.material = hazyGloss(0.0833, 5.0 / 6);  // the study's sharpest corner
+  scene.lighting = EnvironmentMapLight{"venice / 8", testing::smallProbe("venice", 8), 0, 1};
+  scene.camera.framing = 1.2;
+  RenderSettings s = smallSettings(64, 256);
+  Renderer renderer(scene);
+  REQUIRE(double(s.width) * s.height * s.minSpp >= 32.0 * renderer.geometry().triangleCount());
+  s.probeTable = ProbeTable::Off;
+  Film plain = renderer.renderFrame(0, s);
+  s.probeTable = ProbeTable::On;
+  Film table = renderer.renderFrame(0, s);
+
+  double zSq = 0, sumPlain = 0, sumTable = 0, varPlain = 0, varTable = 0;
+  int object = 0, far = 0;
+  for (std::size_t p = 0; p < plain.alpha.size(); ++p) {
+    if (plain.alpha[p] < 1 || table.alpha[p] < 1) continue;
+    ++object;
+    for (int c = 0; c < 3; ++c) {
+      const std::size_t i = 3 * p + std::size_t(c);
+      const double d = double(plain.rgb[i]) - table.rgb[i];
+      const double v = double(plain.variance[i]) + table.variance[i];
+      zSq += v > 0 ? d * d / v : 0;
+      far += v > 0 && d * d > 25 * v;
+      sumPlain += plain.rgb[i];
+      sumTable += table.rgb[i];
+      varPlain += plain.variance[i];
+      varTable += table.variance[i];
+    }
+  }
+  REQUIRE(object > 1000);
+  const double meanZSq = zSq / (3.0 * object);
+  INFO("object pixels " << object << ", mean z^2 " << meanZSq << ", |z| > 5 in " << far
+                        << ", radiance " << sumPlain << " vs " << sumTable << ", variance "
+                        << varPlain << " vs " << varTable);
+  CHECK(meanZSq > 0.25);
+  CHECK(meanZSq < 2.0);
+  CHECK(far < 3 * object / 1000 + 2);
+  CHECK(sumTable == Approx(sumPlain).epsilon(3e-3));
+  CHECK(varTable < 0.2 * varPlain);
+
+  // The rule decides, not what an earlier frame prepared: a frame too small for the clear
+  // sides renders the same bytes after this one as in a renderer of its own.
+  RenderSettings small = smallSettings(24, 16);
+  small.probeTable = ProbeTable::On;
+  REQUIRE(double(small.width) * small.height * small.minSpp < 32.0 * renderer.geometry().triangleCount());
+  checkSameImages(renderer.renderFrame(0, small), Renderer(scene).renderFrame(0, small));
+}
+
 TEST_CASE("with the probe table, layers still sum to the beauty image and threads do not matter",
           "[renderer][render][probe-table][layers][determinism]") {
   Scene scene;
