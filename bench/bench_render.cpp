@@ -10,8 +10,9 @@
 //     Beckmann glossy lobes); for each renderer the time at which the RMSE against its own
 //     converged reference reaches 1 % of the mean object radiance.
 //  4. The whole hazy-gloss study set as shipped (protocols/hazy-gloss-rating.yaml: 25 stimuli x
-//     48 frames at 512^2, its camera, exposure and noise target): measured per-frame time on a
-//     few frames, extrapolated to the set (1200 frames, 625 distinct poses rendered).
+//     48 frames at 512^2, its camera, exposure and noise target): the set-up of every stimulus,
+//     and one frame of each stimulus (--study-frames N: of N spread over the set), extrapolated
+//     to the set (1200 frames, 625 distinct poses rendered).
 // Timings on a shared virtual machine vary by up to 2x between identical runs; each rate is a
 // median over repetitions, and both renderers run in this one process's lifetime.
 //
@@ -62,7 +63,7 @@ struct Options {
   int threads = 2;
   int compareSize = 256;
   int referenceSpp = 2048;
-  int studyFrames = 3;
+  int studyFrames = 25;  // stimuli of the set, one frame each
 };
 
 double now() {
@@ -464,17 +465,6 @@ void studySet(const Options& o) {
       path.filename().string(), specs.size(), frameCount, first.render.width, first.render.height,
       first.render.noise, first.render.minSpp, first.render.maxSpp, exposure.exposure, exposure.how,
       exposureSeconds, exposureCpu, o.threads);
-  struct Frame {
-    double alphaW, ratioN;
-    int frame;
-  };
-  // Corners and centre of the space, at different animation phases.
-  std::vector<Frame> frames = {{0.0833, 5.0 / 6, 0},
-                               {0.2, 1.0 / 6, 12},
-                               {0.1417, 0.5, 30},
-                               {0.2, 5.0 / 6, 40},
-                               {0.0833, 1.0 / 6, 20}};
-  frames.resize(std::min<std::size_t>(frames.size(), std::size_t(o.studyFrames)));
   // The set-up of every stimulus, as a generation run does it once per stimulus: the scene
   // (mesh, BVH, probe), the clear sides and the probe reflection tables, which stimuli with the
   // same lobes share (renderer/probe_reflection.hpp); from an empty table cache.
@@ -498,39 +488,45 @@ void studySet(const Options& o) {
       "   set-up of all {} stimuli (scene, BVH, clear sides, probe tables; {} distinct tables):"
       " {:.1f} s ({:.1f} CPU-s)\n",
       specs.size(), ProbeReflection::cachedTables(), setupWall, setupCpu);
+  // One frame of each of --study-frames stimuli spread evenly over the set (all 25 by
+  // default), each at its own phase of the animation: a frame's cost grows with the narrow
+  // lobe's weight and differs by a factor of 1.5 across the set, so a few frames of a few
+  // stimuli misjudge the set (three of them once put it at 16 minutes when it took 21).
+  const int count = std::clamp(o.studyFrames, 1, int(specs.size()));
   double total = 0, totalCpu = 0;
-  for (const Frame& f : frames) {
-    const protocols::StimulusSpec* spec = bench::studyStimulus(specs, f.alphaW, f.ratioN);
-    if (!spec) {
-      fmt::print("   no stimulus alpha_w {} ratio_n {} in the protocol\n", f.alphaW, f.ratioN);
-      continue;
-    }
-    renderer::Scene scene = stimuli::makeScene(spec->stimulus);
+  std::vector<double> frameCpu;
+  for (int k = 0; k < count; ++k) {
+    const protocols::StimulusSpec& spec = specs[std::size_t(k) * specs.size() / std::size_t(count)];
+    const int frame = (19 * k) % frameCount;
+    renderer::Scene scene = stimuli::makeScene(spec.stimulus);
     renderer::RenderSettings s = stimuli::makeRenderSettings(
-        spec->stimulus.render, stimuli::makeDisplayTransform(spec->stimulus.tonemap, exposure.exposure),
-        spec->seed, false);
+        spec.stimulus.render, stimuli::makeDisplayTransform(spec.stimulus.tonemap, exposure.exposure),
+        spec.seed, false);
     s.threads = o.threads;
     Renderer r(scene);
     r.prepareFor(s);  // the set-up, timed above for every stimulus
     double c1 = cpuNow();
-    Film film = r.renderFrame(f.frame, s);
+    Film film = r.renderFrame(frame, s);
     double cpu = cpuNow() - c1;
     total += film.stats.seconds;
     totalCpu += cpu;
+    frameCpu.push_back(cpu);
     double object = 0;
     for (float a : film.alpha) object += a > 0;
     fmt::print(
-        "   alpha_w {:.4f} k_n/k {:.3f} frame {:2}: {:6.1f} s ({:6.1f} CPU-s), spp mean {:6.1f}"
+        "   alpha_w {:.4f} k_n/k {:.3f} frame {:2}: {:5.1f} s ({:5.1f} CPU-s), spp mean {:5.1f}"
         " max {:4}, {:.0f} % of pixels converged, noise mean {:.2f} max {:.2f}, object on {:.0f} %"
         " of pixels\n",
-        f.alphaW, f.ratioN, f.frame, film.stats.seconds, cpu, film.stats.sppMean,
-        film.stats.sppMax,
-        100 * film.stats.convergedFraction, film.stats.noiseMean, film.stats.noiseMax,
-        100 * object / double(film.alpha.size()));
+        spec.space.at("alpha_w"), spec.space.at("ratio_n"), frame, film.stats.seconds, cpu,
+        film.stats.sppMean, film.stats.sppMax, 100 * film.stats.convergedFraction,
+        film.stats.noiseMean, film.stats.noiseMax, 100 * object / double(film.alpha.size()));
   }
+  std::sort(frameCpu.begin(), frameCpu.end());
+  fmt::print("   CPU-s per frame over these {} frames: min {:.2f}, median {:.2f}, max {:.2f}\n", count,
+             frameCpu.front(), frameCpu[frameCpu.size() / 2], frameCpu.back());
   // Frames of one pose share a render (renderer::poseFrame): a rock of 48 frames renders 25.
   const int poses = stimuli::posesToRender(first.animation, false);
-  double n = double(frames.size()), all = double(specs.size()) * poses;
+  double n = double(count), all = double(specs.size()) * poses;
   double perFrame = total / n, perFrameCpu = totalCpu / n;
   double set = perFrame * all + setupWall;
   double setIdle = (perFrameCpu * all + setupCpu) / o.threads;
@@ -538,7 +534,7 @@ void studySet(const Options& o) {
       "   extrapolated from these {} frames: {:.1f} s per frame, plus the set-up -> {:.2f} h for"
       " {:.0f} renders ({} stimuli x {} distinct poses of {} frames; {:.2f}x the 20-minute"
       " goal)\n",
-      frames.size(), perFrame, set / 3600, all, specs.size(), poses, frameCount, set / 1200);
+      count, perFrame, set / 3600, all, specs.size(), poses, frameCount, set / 1200);
   fmt::print(
       "   from CPU time, on {} otherwise idle cores: {:.1f} s per frame, plus the set-up ->"
       " {:.2f} h ({:.1f} min, {:.2f}x the goal)\n",
