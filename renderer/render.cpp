@@ -21,6 +21,11 @@ namespace {
 
 using materials::Bsdf;
 
+// The share of a first pass's samples that draw a light sample at a first vertex on a clear
+// side where the probe table applies (tracePath): a power of two, so that the samples that
+// draw one keep a stratified subset of the light sample's numbers.
+constexpr double kClearLightShare = 0.25;
+
 double powerHeuristic(double a, double b) {
   double a2 = a * a, b2 = b * b;
   return a2 + b2 > 0 ? a2 / (a2 + b2) : 0;
@@ -65,8 +70,10 @@ struct FrameContext {
   int layerSetCount = 0;
   // The first bounce's control variate (renderer/probe_reflection.hpp), or null.
   const ProbeReflection* probe = nullptr;
-  // With it, a first vertex on a clear side takes no light sample (tracePath).
-  bool lightFromBsdfWhereClear = false;
+  // With it, the first vertex of a pixel's first lightShareSamples samples draws a light
+  // sample on a clear side in only kClearLightShare of them (tracePath); 0 where that does not
+  // apply.
+  std::uint32_t lightShareSamples = 0;
   // The weight of each of its lobes (reflectance included) in the beauty image and each layer.
   double probeBeauty[ProbeReflection::kMaxLobes] = {};
   double probeLayers[kMaxLayers][ProbeReflection::kMaxLobes] = {};
@@ -131,8 +138,9 @@ struct CameraRay {
   const SurfaceHit* hit = nullptr;
 };
 
-void tracePath(const FrameContext& ctx, PixelSampler& sampler, double rasterX, double rasterY,
-               const CameraRay& camera, PathSample& out, PathScratch& scratch) {
+void tracePath(const FrameContext& ctx, PixelSampler& sampler, std::uint32_t sampleIndex,
+               double rasterX, double rasterY, const CameraRay& camera, PathSample& out,
+               PathScratch& scratch) {
   const RenderSettings& settings = *ctx.settings;
   const Geometry& geometry = *ctx.geometry;
   const EnvironmentLight& env = *ctx.environment;
@@ -161,7 +169,7 @@ void tracePath(const FrameContext& ctx, PixelSampler& sampler, double rasterX, d
   };
 
   bool leftObject = false;  // the ray left the last vertex through a clear side
-  bool lightSampled = true;  // the last vertex drew a light sample (its escape's MIS weight)
+  double previousShare = 1;  // the last vertex's share of light samples (its escape's weight)
   // The probe's radiance and density in the direction of `ray`, when the first bounce's
   // control variate already looked them up (for the ray's escape, found again bit for bit).
   bool escapeKnown = false;
@@ -192,7 +200,8 @@ void tracePath(const FrameContext& ctx, PixelSampler& sampler, double rasterX, d
       double lightPdf = escapePdf;
       Rgb le = escapeKnown ? escapeRadiance : env.evalWithPdf(m, lightPdf);
       if (!isBlack(le)) {
-        double w = env.canSample() && lightSampled ? powerHeuristic(previousPdf, lightPdf) : 1.0;
+        if (!escapeKnown) lightPdf *= previousShare;
+        double w = env.canSample() ? powerHeuristic(previousPdf, lightPdf) : 1.0;
         // The escaping direction was sampled at vertex - 1; its layer split is the
         // continuation ratio (vertex - 1 == 0) handled by addLight's "vertex > 0" branch.
         addLight(beta * le * w, vertex, nullptr);
@@ -255,16 +264,29 @@ void tracePath(const FrameContext& ctx, PixelSampler& sampler, double rasterX, d
     // Light sampling. Where the control variate applies and nothing can shadow the point (a
     // clear side: no ray that leaves above it meets the object), the real first bounce and
     // c_l differ only by the lobe at n against the blend of the nodes' lobes, a residual the
-    // BSDF sample alone estimates about as well: the light sample, its table search, texels,
-    // BSDF evaluation and integrand, took about a quarter of a study frame's time and hardly
-    // lowered its noise (docs/renderer.md, "Light transport"). Its numbers are drawn all the
-    // same, so that the BSDF sample's stay where they were.
+    // BSDF sample estimates about as well on its own, but for small bright lights that the
+    // difference catches (a studio probe's lamps). There, in a pixel's first pass, only a
+    // share kClearLightShare of the samples draws a light sample (the first number below that
+    // share, stretched to [0, 1): a stratified subset), and MIS weighs the light strategy by
+    // its share of the samples, so the lamps are still found by the strategy that finds them
+    // best. The light sample took about a quarter of a study frame's time and most pixels stop
+    // after the first pass; the samples of a pixel that goes on all draw one again
+    // (docs/renderer.md, "Light transport").
     double lu1, lu2;
     sampler.next2D(lu1, lu2);
-    const bool sampleLight = !(probe && clearAbove && ctx.lightFromBsdfWhereClear);
-    if (env.canSample() && sampleLight) {
+    const double share =
+        probe && clearAbove && sampleIndex < ctx.lightShareSamples ? kClearLightShare : 1.0;
+    bool drawLight = env.canSample();
+    if (share < 1) {
+      if (lu1 < share)
+        lu1 /= share;
+      else
+        drawLight = false;
+    }
+    if (drawLight) {
       // The probe's radiance is looked up only for a direction the BSDF reflects.
       if (auto ls = env.sampleDirection(lu1, lu2)) {
+        const double lightPdf = share * ls->pdf;  // the strategy's density per sample
         Vec3 wi = ctx.fromMap * ls->dir;
         Vec3 wiLocal = frame.toLocal(wi);
         double bsdfPdf = 0;
@@ -273,10 +295,10 @@ void tracePath(const FrameContext& ctx, PixelSampler& sampler, double rasterX, d
         if (dot(wi, ng) > 0 && wiLocal.z > 0) {
           Rgb f = bsdf.evalWithPdfAndLayers(woLocal, wiLocal, bsdfPdf, setSizes, layerParts);
           if (!isBlack(f)) {
-            double w = powerHeuristic(ls->pdf, bsdfPdf);
+            double w = powerHeuristic(lightPdf, bsdfPdf);
             radiance = env.radiance(*ls);
             haveRadiance = true;
-            Rgb c = beta * f * radiance * (wiLocal.z * w / ls->pdf);
+            Rgb c = beta * f * radiance * (wiLocal.z * w / lightPdf);
             if (!isBlack(c) && isFinite(c)) {
               out.rays += !clearAbove;
               if (clearAbove || !geometry.occluded({origin, wi})) {
@@ -293,26 +315,20 @@ void tracePath(const FrameContext& ctx, PixelSampler& sampler, double rasterX, d
         if (probe && probe->integrand(corners, ls->dir, probeValues)) {
           if (!haveRadiance) radiance = env.radiance(*ls);
           for (int l = 0; l < probe->lobeCount(); ++l) probeValues[l] = probeValues[l] * radiance;
-          addProbeTerm(ctx, probeValues, -powerHeuristic(ls->pdf, bsdfPdf) / ls->pdf, out);
+          addProbeTerm(ctx, probeValues, -powerHeuristic(lightPdf, bsdfPdf) / lightPdf, out);
         }
       }
     }
 
     // The control variate's estimate from a BSDF draw in direction m (map frame) of density
-    // pdf, subtracted; the probe's radiance and density there are kept for the ray's escape.
-    // Without a light sample the BSDF draw is the only estimate, with weight 1.
+    // pdf, subtracted; the probe's radiance and the light strategy's density there (its share
+    // included) are kept for the ray's escape.
     auto subtractBsdfDraw = [&](const Vec3& m, double pdf) {
       if (!probe->integrand(corners, m, probeValues)) return false;
-      double weight = 1;
-      if (sampleLight) {
-        escapeRadiance = env.evalWithPdf(m, escapePdf);
-        weight = powerHeuristic(pdf, escapePdf);
-      } else {
-        escapeRadiance = env.eval(m);
-        escapePdf = 0;  // unused: the escape's weight is 1 too
-      }
+      escapeRadiance = env.evalWithPdf(m, escapePdf);
+      escapePdf *= share;
       for (int l = 0; l < probe->lobeCount(); ++l) probeValues[l] = probeValues[l] * escapeRadiance;
-      addProbeTerm(ctx, probeValues, -weight / pdf, out);
+      addProbeTerm(ctx, probeValues, -powerHeuristic(pdf, escapePdf) / pdf, out);
       return true;
     };
 
@@ -340,7 +356,7 @@ void tracePath(const FrameContext& ctx, PixelSampler& sampler, double rasterX, d
     if (!layerParts.empty()) layerRatios(ctx, parts, continuationRatio);
     beta *= weight;
     previousPdf = bs->pdf;
-    lightSampled = sampleLight;
+    previousShare = share;
     if (vertex + 1 >= settings.rouletteDepth) {
       double q = std::min(1.0, maxComponent(beta));
       if (rouletteU >= q) return;
@@ -680,7 +696,7 @@ void samplePixel(const FrameContext& ctx, PixelSampler& sampler, int x, int y,
       s.hit = false;
       s.rays = 0;
       for (int l = 0; l < ctx.layerCount; ++l) s.layers[l] = Rgb{};
-      tracePath(ctx, sampler, rasterX[k], rasterY[k],
+      tracePath(ctx, sampler, acc.n, rasterX[k], rasterY[k],
                 {cameraRays[k], traced[k], found[k] ? &hits[k] : nullptr}, s, scratch);
       rays += s.rays;
       auto b = std::min<std::uint32_t>(kMaxBlocks - 1, acc.n / acc.blockSize);
@@ -1094,7 +1110,11 @@ Film Renderer::renderFrame(int frameIndex, const RenderSettings& settings) const
   }
 
   ctx.probe = probeTable(settings);
-  ctx.lightFromBsdfWhereClear = ctx.probe && framesUseClearSides(settings);
+  // Only an adaptive frame's first pass: with a studio probe's lamps, a pixel that needs many
+  // samples is noisier with the share in all of them (in a test frame, 142 pixels at the 1024
+  // cap missed the target instead of 20), and a fixed sample count has no later samples.
+  if (ctx.probe && framesUseClearSides(settings) && settings.noiseTarget > 0)
+    ctx.lightShareSamples = firstSamples(settings);
   if (ctx.probe) {
     const materials::WardLobes& lobes = ctx.probe->lobes();
     for (int l = 0; l < ctx.probe->lobeCount(); ++l) {

@@ -752,11 +752,12 @@ TEST_CASE("the probe reflection table changes the noise of a render, not its mea
   CHECK(varTable < 0.2 * varPlain);
 }
 
-TEST_CASE("with the probe table, clear sides take no light sample and the mean is unchanged",
+TEST_CASE("with the probe table, a first pass on clear sides shares its light samples and the mean is unchanged",
           "[renderer][render][probe-table]") {
   // At 64^2 and 256 spp the first pass traces enough camera samples per triangle for the
-  // clear sides, and with the table a first vertex on a clear side estimates what the control
-  // variate leaves with the BSDF sample alone. Against the full estimator without the table:
+  // clear sides, and with the table and a noise target a first vertex on a clear side draws a
+  // light sample in a quarter of its first pass's samples (here all 256 are the first pass:
+  // minSpp = maxSpp), weighted by that share. Against the full estimator without the table:
   // per pixel within the two noise estimates, the same summed radiance, far less noise.
   Scene scene;
   scene.shape = BlobShape{3, 0.25, 3, 5};
@@ -769,7 +770,31 @@ TEST_CASE("with the probe table, clear sides take no light sample and the mean i
   s.probeTable = ProbeTable::Off;
   Film plain = renderer.renderFrame(0, s);
   s.probeTable = ProbeTable::On;
+  s.noiseTarget = 0.5;  // adaptive, but minSpp = maxSpp: one pass of 256
   Film table = renderer.renderFrame(0, s);
+  for (std::uint32_t n : table.spp) REQUIRE(n == 256u);
+  // Without a noise target the same frame takes every light sample: other bytes, and an
+  // object total within 4 standard errors of the shared one's (the two use the same BSDF
+  // samples, so their difference varies less than the two errors added; measured: 0.01 apart
+  // in 1905, with a standard error of 0.07).
+  s.noiseTarget = 0;
+  Film full = renderer.renderFrame(0, s);
+  CHECK_FALSE(full.rgb == table.rgb);
+  {
+    double sumFull = 0, sumShared = 0, varSum = 0;
+    for (std::size_t p = 0; p < full.alpha.size(); ++p) {
+      if (full.alpha[p] < 1 || table.alpha[p] < 1) continue;
+      for (int c = 0; c < 3; ++c) {
+        const std::size_t i = 3 * p + std::size_t(c);
+        sumFull += full.rgb[i];
+        sumShared += table.rgb[i];
+        varSum += double(full.variance[i]) + table.variance[i];
+      }
+    }
+    INFO("object total with every light sample " << sumFull << ", with the share " << sumShared
+                                                 << ", standard error " << std::sqrt(varSum));
+    CHECK(std::abs(sumFull - sumShared) < 4 * std::sqrt(varSum));
+  }
 
   double zSq = 0, sumPlain = 0, sumTable = 0, varPlain = 0, varTable = 0;
   int object = 0, far = 0;
@@ -803,6 +828,7 @@ TEST_CASE("with the probe table, clear sides take no light sample and the mean i
   // sides renders the same bytes after this one as in a renderer of its own.
   RenderSettings small = smallSettings(24, 16);
   small.probeTable = ProbeTable::On;
+  small.noiseTarget = 0.5;
   REQUIRE(double(small.width) * small.height * small.minSpp < 32.0 * renderer.geometry().triangleCount());
   checkSameImages(renderer.renderFrame(0, small), Renderer(scene).renderFrame(0, small));
 }
