@@ -701,6 +701,54 @@ TEST_CASE("Embree errors become core::Error with Embree's message", "[renderer][
   CHECK_THROWS_AS(EmbreeDevice("threads=abc"), core::Error);
 }
 
+namespace {
+
+// Two renders of one frame over the pixels both cover fully, per channel: the sum of the
+// squared differences in units of their added variances, how many lie beyond 5 of them, and
+// each render's summed radiance and variance.
+struct ObjectComparison {
+  int object = 0, far = 0;
+  double zSq = 0, sumA = 0, sumB = 0, varA = 0, varB = 0;
+};
+
+ObjectComparison compareObjects(const Film& a, const Film& b) {
+  ObjectComparison out;
+  for (std::size_t p = 0; p < a.alpha.size(); ++p) {
+    if (a.alpha[p] < 1 || b.alpha[p] < 1) continue;
+    ++out.object;
+    for (int c = 0; c < 3; ++c) {
+      const std::size_t i = 3 * p + std::size_t(c);
+      const double d = double(a.rgb[i]) - b.rgb[i];
+      const double v = double(a.variance[i]) + b.variance[i];
+      out.zSq += v > 0 ? d * d / v : 0;
+      out.far += v > 0 && d * d > 25 * v;
+      out.sumA += a.rgb[i];
+      out.sumB += b.rgb[i];
+      out.varA += a.variance[i];
+      out.varB += b.variance[i];
+    }
+  }
+  return out;
+}
+
+// A render with the probe table against one without: per object pixel and channel within the
+// two noise estimates, the same summed radiance, and far less noise with the table.
+void checkSameMeanLessNoise(const Film& plain, const Film& table, int minObject) {
+  const ObjectComparison c = compareObjects(plain, table);
+  REQUIRE(c.object > minObject);
+  const double meanZSq = c.zSq / (3.0 * c.object);
+  INFO("object pixels " << c.object << ", mean z^2 " << meanZSq << ", |z| > 5 in " << c.far
+                        << ", radiance " << c.sumA << " vs " << c.sumB << ", variance " << c.varA
+                        << " vs " << c.varB);
+  CHECK(meanZSq > 0.25);  // the block estimate is honest to about a factor of 2
+  CHECK(meanZSq < 2.0);
+  CHECK(c.far < 3 * c.object / 1000 + 2);
+  CHECK(c.sumB == Approx(c.sumA).epsilon(3e-3));
+  CHECK(c.varB < 0.2 * c.varA);
+}
+
+}  // namespace
+
 TEST_CASE("the probe reflection table changes the noise of a render, not its mean",
           "[renderer][render][probe-table]") {
   // The same orthographic hazy-gloss blob, with and without the first bounce's control
@@ -723,33 +771,7 @@ TEST_CASE("the probe reflection table changes the noise of a render, not its mea
   s.probeTable = ProbeTable::Auto;
   CHECK_FALSE(renderer.usesProbeTable(s));  // 40 x 40 x 256 samples: too few for the set-up
 
-  double zSq = 0, sumPlain = 0, sumTable = 0, varPlain = 0, varTable = 0;
-  int object = 0, far = 0;
-  for (std::size_t p = 0; p < plain.alpha.size(); ++p) {
-    if (plain.alpha[p] < 1 || table.alpha[p] < 1) continue;
-    ++object;
-    for (int c = 0; c < 3; ++c) {
-      const std::size_t i = 3 * p + std::size_t(c);
-      const double d = double(plain.rgb[i]) - table.rgb[i];
-      const double v = double(plain.variance[i]) + table.variance[i];
-      zSq += v > 0 ? d * d / v : 0;
-      far += v > 0 && d * d > 25 * v;
-      sumPlain += plain.rgb[i];
-      sumTable += table.rgb[i];
-      varPlain += plain.variance[i];
-      varTable += table.variance[i];
-    }
-  }
-  REQUIRE(object > 500);
-  const double meanZSq = zSq / (3.0 * object);
-  INFO("object pixels " << object << ", mean z^2 " << meanZSq << ", |z| > 5 in " << far
-                        << ", radiance " << sumPlain << " vs " << sumTable << ", variance "
-                        << varPlain << " vs " << varTable);
-  CHECK(meanZSq > 0.25);  // the block estimate is honest to about a factor of 2
-  CHECK(meanZSq < 2.0);
-  CHECK(far < 3 * object / 1000 + 2);
-  CHECK(sumTable == Approx(sumPlain).epsilon(3e-3));
-  CHECK(varTable < 0.2 * varPlain);
+  checkSameMeanLessNoise(plain, table, 500);
 }
 
 TEST_CASE("with the probe table, a first pass on clear sides shares its light samples and the mean is unchanged",
@@ -781,48 +803,14 @@ TEST_CASE("with the probe table, a first pass on clear sides shares its light sa
   Film full = renderer.renderFrame(0, s);
   CHECK_FALSE(full.rgb == table.rgb);
   {
-    double sumFull = 0, sumShared = 0, varSum = 0;
-    for (std::size_t p = 0; p < full.alpha.size(); ++p) {
-      if (full.alpha[p] < 1 || table.alpha[p] < 1) continue;
-      for (int c = 0; c < 3; ++c) {
-        const std::size_t i = 3 * p + std::size_t(c);
-        sumFull += full.rgb[i];
-        sumShared += table.rgb[i];
-        varSum += double(full.variance[i]) + table.variance[i];
-      }
-    }
-    INFO("object total with every light sample " << sumFull << ", with the share " << sumShared
-                                                 << ", standard error " << std::sqrt(varSum));
-    CHECK(std::abs(sumFull - sumShared) < 4 * std::sqrt(varSum));
+    const ObjectComparison every = compareObjects(full, table);
+    const double error = std::sqrt(every.varA + every.varB);
+    INFO("object total with every light sample " << every.sumA << ", with the share "
+                                                 << every.sumB << ", standard error " << error);
+    CHECK(std::abs(every.sumA - every.sumB) < 4 * error);
   }
 
-  double zSq = 0, sumPlain = 0, sumTable = 0, varPlain = 0, varTable = 0;
-  int object = 0, far = 0;
-  for (std::size_t p = 0; p < plain.alpha.size(); ++p) {
-    if (plain.alpha[p] < 1 || table.alpha[p] < 1) continue;
-    ++object;
-    for (int c = 0; c < 3; ++c) {
-      const std::size_t i = 3 * p + std::size_t(c);
-      const double d = double(plain.rgb[i]) - table.rgb[i];
-      const double v = double(plain.variance[i]) + table.variance[i];
-      zSq += v > 0 ? d * d / v : 0;
-      far += v > 0 && d * d > 25 * v;
-      sumPlain += plain.rgb[i];
-      sumTable += table.rgb[i];
-      varPlain += plain.variance[i];
-      varTable += table.variance[i];
-    }
-  }
-  REQUIRE(object > 1000);
-  const double meanZSq = zSq / (3.0 * object);
-  INFO("object pixels " << object << ", mean z^2 " << meanZSq << ", |z| > 5 in " << far
-                        << ", radiance " << sumPlain << " vs " << sumTable << ", variance "
-                        << varPlain << " vs " << varTable);
-  CHECK(meanZSq > 0.25);
-  CHECK(meanZSq < 2.0);
-  CHECK(far < 3 * object / 1000 + 2);
-  CHECK(sumTable == Approx(sumPlain).epsilon(3e-3));
-  CHECK(varTable < 0.2 * varPlain);
+  checkSameMeanLessNoise(plain, table, 1000);
 
   // The rule decides, not what an earlier frame prepared: a frame too small for the clear
   // sides renders the same bytes after this one as in a renderer of its own.
