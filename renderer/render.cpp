@@ -200,7 +200,7 @@ void tracePath(const FrameContext& ctx, PixelSampler& sampler, std::uint32_t sam
       double lightPdf = escapePdf;
       Rgb le = escapeKnown ? escapeRadiance : env.evalWithPdf(m, lightPdf);
       if (!isBlack(le)) {
-        if (!escapeKnown) lightPdf *= previousShare;
+        lightPdf *= previousShare;
         double w = env.canSample() ? powerHeuristic(previousPdf, lightPdf) : 1.0;
         // The escaping direction was sampled at vertex - 1; its layer split is the
         // continuation ratio (vertex - 1 == 0) handled by addLight's "vertex > 0" branch.
@@ -321,14 +321,13 @@ void tracePath(const FrameContext& ctx, PixelSampler& sampler, std::uint32_t sam
     }
 
     // The control variate's estimate from a BSDF draw in direction m (map frame) of density
-    // pdf, subtracted; the probe's radiance and the light strategy's density there (its share
-    // included) are kept for the ray's escape.
+    // pdf, subtracted (the light strategy weighed by its share); the probe's radiance and
+    // density there are kept for the ray's escape.
     auto subtractBsdfDraw = [&](const Vec3& m, double pdf) {
       if (!probe->integrand(corners, m, probeValues)) return false;
       escapeRadiance = env.evalWithPdf(m, escapePdf);
-      escapePdf *= share;
       for (int l = 0; l < probe->lobeCount(); ++l) probeValues[l] = probeValues[l] * escapeRadiance;
-      addProbeTerm(ctx, probeValues, -powerHeuristic(pdf, escapePdf) / pdf, out);
+      addProbeTerm(ctx, probeValues, -powerHeuristic(pdf, share * escapePdf) / pdf, out);
       return true;
     };
 
