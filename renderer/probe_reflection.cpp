@@ -9,14 +9,14 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstdint>
 #include <limits>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <string>
-#include <bit>
-#include <cstdint>
-#include <cmath>
 
 namespace apparatus::renderer {
 namespace {
@@ -170,10 +170,12 @@ ProbeReflection::ProbeReflection(const EnvironmentLight& env, const Vec3& wo,
   for (int l = 0; l < m_lobeCount; ++l)
     if (want[l]) prepareLevel(levels[l]);
   std::vector<Rgb> values(std::size_t(r) * r * m_lobeCount);
-  tbb::parallel_for(tbb::blocked_range<int>(0, r * r, 64), [&](const tbb::blocked_range<int>& range) {
-    for (int node = range.begin(); node != range.end(); ++node)
-      integrate(m_normals[std::size_t(node)], levels, want, &values[std::size_t(node) * m_lobeCount]);
-  });
+  tbb::parallel_for(tbb::blocked_range<int>(0, r * r, 64),
+                    [&](const tbb::blocked_range<int>& range) {
+                      for (int node = range.begin(); node != range.end(); ++node)
+                        integrate(m_normals[std::size_t(node)], levels, want,
+                                  &values[std::size_t(node) * m_lobeCount]);
+                    });
   for (int l = 0; l < m_lobeCount; ++l) {
     if (!want[l]) continue;
     auto table = std::make_shared<std::vector<Rgb>>(std::size_t(r) * r);
@@ -279,17 +281,16 @@ int ProbeReflection::levelFor(double alpha, int baseHeight) {
   return level;
 }
 
-bool ProbeReflection::lobeValues(const Vec3& n, const Vec3& omega, const Vec3& h,
-                                 double cosThetaD, double* out) const {
+bool ProbeReflection::lobeValues(const Vec3& n, const Vec3& omega, const Vec3& h, double cosThetaD,
+                                 double* out) const {
   const double co = dot(n, m_wo), ci = dot(n, omega), ch = dot(n, h);
   if (!(co > 0 && ci > 0 && ch > 0)) return false;
   const double ch2 = ch * ch;
   const double tan2 = std::max(0.0, 1 - ch2) / ch2;
   if (!(tan2 * m_inv2Min < kCut)) return false;  // beyond every lobe's cut
-  const double factor =
-      m_lobes.variant == materials::WardVariant::Original
-          ? std::sqrt(ci) * (1 / (4 * core::kPi * std::sqrt(co)))
-          : ci / (4 * core::kPi * cosThetaD * cosThetaD * ch2 * ch2);
+  const double factor = m_lobes.variant == materials::WardVariant::Original
+                            ? std::sqrt(ci) * (1 / (4 * core::kPi * std::sqrt(co)))
+                            : ci / (4 * core::kPi * cosThetaD * cosThetaD * ch2 * ch2);
   for (int l = 0; l < m_lobeCount; ++l) {
     const double x = tan2 * m_inv2[l];
     out[l] = x < kCut ? m_inv2[l] * expCut(x) * factor : 0.0;
@@ -335,41 +336,61 @@ void ProbeReflection::integrate(const Vec3& n, const int* lobeLevels, const bool
       }
     const double inv2Min = 1 / (alphaMax * alphaMax);
     const double cell = core::kPi / level.height;
-    const double radius =
-        std::min(core::kPi, 2 * std::atan(std::sqrt(kCut) * alphaMax) + 2 * cell);
+    const double radius = std::min(core::kPi, 2 * std::atan(std::sqrt(kCut) * alphaMax) + 2 * cell);
     const double cosRadius = std::cos(radius);
     int y0 = std::max(0, int(std::floor((thetaR - radius) / core::kPi * level.height)));
-    int y1 = std::min(level.height - 1,
-                      int(std::floor((thetaR + radius) / core::kPi * level.height)));
+    int y1 =
+        std::min(level.height - 1, int(std::floor((thetaR + radius) / core::kPi * level.height)));
     int x0 = 0, x1 = level.width - 1;
     if (thetaR - radius > 0 && thetaR + radius < core::kPi) {
-      double halfWidth = std::asin(std::min(1.0, std::sin(radius) / std::sin(thetaR))) /
-                             (2 * core::kPi) + 1.5 / level.width;
+      double halfWidth =
+          std::asin(std::min(1.0, std::sin(radius) / std::sin(thetaR))) / (2 * core::kPi) +
+          1.5 / level.width;
       if (halfWidth < 0.5) {
         x0 = int(std::floor((uR - halfWidth) * level.width));
         x1 = int(std::floor((uR + halfWidth) * level.width));
       }
     }
+    // The columns x0..x1 modulo the width, as at most two runs in ascending order: every
+    // lobe's sum then adds its cells in the same order whatever lobes share the sweep (a wider
+    // one widens the runs by cells where this lobe is cut), so a lobe's table does not depend
+    // on the material it was first built for, nor on which renderer built it first.
+    const int w = level.width;
+    int runs[2][2] = {{0, w - 1}, {1, 0}};  // the second empty
+    if (x1 - x0 + 1 < w) {
+      if (x0 < 0) {
+        runs[0][1] = x1;
+        runs[1][0] = x0 + w;
+        runs[1][1] = w - 1;
+      } else if (x1 >= w) {
+        runs[0][1] = x1 - w;
+        runs[1][0] = x0;
+        runs[1][1] = w - 1;
+      } else {
+        runs[0][0] = x0;
+        runs[0][1] = x1;
+      }
+    }
     Rgb sum[kMaxLobes];
     for (int y = y0; y <= y1; ++y)
-      for (int xi = x0; xi <= x1; ++xi) {
-        const int x = ((xi % level.width) + level.width) % level.width;
-        const Prepared& c = prepared[std::size_t(y) * level.width + x];
-        if (!c.lit || dot(c.dir, mirror) < cosRadius) continue;
-        // lobeValues, with what depends on the cell alone computed once per cell.
-        const double ci = dot(n, c.dir), ch = dot(n, c.h);
-        if (!(ci > 0 && ch > 0)) continue;
-        const double ch2 = ch * ch;
-        const double tan2 = std::max(0.0, 1 - ch2) / ch2;
-        if (!(tan2 * inv2Min < kCut)) continue;
-        const double factor = original ? std::sqrt(ci) * viewFactor
-                                       : ci / (4 * core::kPi * c.cosThetaD2 * ch2 * ch2);
-        for (int k = 0; k < memberCount; ++k) {
-          const int m = members[k];
-          const double xm = tan2 * m_inv2[m];
-          if (xm < kCut) sum[m] += c.fresnelEnergy * (m_inv2[m] * expCut(xm) * factor);
+      for (int run = 0; run < 2; ++run)
+        for (int x = runs[run][0]; x <= runs[run][1]; ++x) {
+          const Prepared& c = prepared[std::size_t(y) * w + x];
+          if (!c.lit || dot(c.dir, mirror) < cosRadius) continue;
+          // lobeValues, with what depends on the cell alone computed once per cell.
+          const double ci = dot(n, c.dir), ch = dot(n, c.h);
+          if (!(ci > 0 && ch > 0)) continue;
+          const double ch2 = ch * ch;
+          const double tan2 = std::max(0.0, 1 - ch2) / ch2;
+          if (!(tan2 * inv2Min < kCut)) continue;
+          const double factor = original ? std::sqrt(ci) * viewFactor
+                                         : ci / (4 * core::kPi * c.cosThetaD2 * ch2 * ch2);
+          for (int k = 0; k < memberCount; ++k) {
+            const int m = members[k];
+            const double xm = tan2 * m_inv2[m];
+            if (xm < kCut) sum[m] += c.fresnelEnergy * (m_inv2[m] * expCut(xm) * factor);
+          }
         }
-      }
     for (int k = 0; k < memberCount; ++k) out[members[k]] = sum[members[k]];
   }
 }

@@ -204,3 +204,31 @@ TEST_CASE("materials that share a lobe share its table", "[renderer][probe-table
   const int node = ta.resolution() * ta.resolution() / 2;
   CHECK(ta.table(0, node).x > 0);
 }
+
+TEST_CASE("a lobe's table has the same bits whichever material built it first",
+          "[renderer][probe-table]") {
+  // Lobes of one level are integrated in one sweep, as wide as the widest; the narrow lobe
+  // must come out the same when its companions differ, or a stimulus's render would depend on
+  // which stimulus a run (or a shard, or a job) rendered before it.
+  const EnvironmentLight env = smallVenice();
+  const materials::HazyGloss a = hazyGloss(0.2, 1.0 / 6), b = hazyGloss(0.1417, 0.5);
+  const Vec3 wo = normalize(Vec3{0.3, 0.2, 1});
+  ProbeReflection::clearCache();
+  std::vector<Rgb> first;
+  {
+    ProbeReflection ta(env, wo, *a.wardLobes());
+    for (int node = 0; node < ta.resolution() * ta.resolution(); ++node)
+      first.push_back(ta.table(0, node));
+  }
+  ProbeReflection::clearCache();
+  ProbeReflection tb(env, wo, *b.wardLobes());
+  REQUIRE(tb.tableAlpha(0) == a.params().alphaN);
+  REQUIRE(tb.resolution() * tb.resolution() == int(first.size()));
+  int differ = 0;
+  for (int node = 0; node < int(first.size()); ++node) {
+    const Rgb& v = tb.table(0, node);
+    differ += v.x != first[std::size_t(node)].x || v.y != first[std::size_t(node)].y ||
+              v.z != first[std::size_t(node)].z;
+  }
+  CHECK(differ == 0);
+}
