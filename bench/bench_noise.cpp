@@ -21,6 +21,7 @@
 #include "core/error.hpp"
 #include "protocols/protocol.hpp"
 #include "protocols/stimulus_spec.hpp"
+#include "renderer/probe_table_cache.hpp"
 #include "renderer/render.hpp"
 #include "stimuli/generate.hpp"
 #include "stimuli/scene_mapping.hpp"
@@ -106,6 +107,7 @@ static void run(const Options& o);
 
 int main(int argc, char** argv) {
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
+  probe_table_cache::setDirectory(std::nullopt);  // every table built here, none kept
   Options o;
   for (int i = 1; i < argc; ++i) {
     auto value = [&]() -> const char* {

@@ -27,6 +27,7 @@
 #include "renderer/mesh_io.hpp"
 #include "protocols/protocol.hpp"
 #include "protocols/stimulus_spec.hpp"
+#include "renderer/probe_table_cache.hpp"
 #include "renderer/render.hpp"
 #include "stimuli/generate.hpp"
 #include "stimuli/scene_mapping.hpp"
@@ -48,6 +49,8 @@
 #include <string>
 #include <thread>
 #include <vector>
+
+#include <unistd.h>
 
 using namespace apparatus;
 using namespace apparatus::renderer;
@@ -467,10 +470,14 @@ void studySet(const Options& o) {
       exposureSeconds, exposureCpu, o.threads);
   // The set-up of every stimulus, as a generation run does it once per stimulus: the scene
   // (mesh, BVH, probe), the clear sides and the probe reflection tables, which stimuli with the
-  // same lobes share (renderer/probe_reflection.hpp); from an empty table cache.
-  ProbeReflection::clearCache();
-  double setupCpu = 0, setupWall = 0;
-  {
+  // same lobes share (renderer/probe_reflection.hpp); from an empty table cache and an empty
+  // disk cache (renderer/probe_table_cache.hpp) in a folder of its own, then again with the
+  // tables on disk, as a second run (or another shard on a shared folder) finds them.
+  const fs::path diskCache = fs::temp_directory_path() / fmt::format("bench_render-{}", ::getpid());
+  fs::remove_all(diskCache);
+  probe_table_cache::setDirectory(diskCache);
+  auto setUpAll = [&](double& wall, double& cpu) {
+    ProbeReflection::clearCache();
     double c0 = cpuNow(), t0 = now();
     for (const auto& spec : specs) {
       renderer::Scene scene = stimuli::makeScene(spec.stimulus);
@@ -481,13 +488,25 @@ void studySet(const Options& o) {
       Renderer r(scene);
       r.prepareFor(s);
     }
-    setupCpu = cpuNow() - c0;
-    setupWall = now() - t0;
-  }
+    cpu = cpuNow() - c0;
+    wall = now() - t0;
+  };
+  double setupCpu = 0, setupWall = 0, warmCpu = 0, warmWall = 0;
+  setUpAll(setupWall, setupCpu);
+  const std::size_t tables = ProbeReflection::cachedTables();
+  const probe_table_cache::Stats before = probe_table_cache::stats();
+  setUpAll(warmWall, warmCpu);
+  const probe_table_cache::Stats after = probe_table_cache::stats();
+  probe_table_cache::setDirectory(std::nullopt);
+  fs::remove_all(diskCache);
   fmt::print(
       "   set-up of all {} stimuli (scene, BVH, clear sides, probe tables; {} distinct tables):"
       " {:.1f} s ({:.1f} CPU-s)\n",
-      specs.size(), ProbeReflection::cachedTables(), setupWall, setupCpu);
+      specs.size(), tables, setupWall, setupCpu);
+  fmt::print(
+      "   the same with the tables in the disk cache ({} loaded and checked, {} rejected):"
+      " {:.1f} s ({:.1f} CPU-s)\n",
+      after.loaded - before.loaded, after.rejected - before.rejected, warmWall, warmCpu);
   // One frame of each of --study-frames stimuli spread evenly over the set (all 25 by
   // default), each at its own phase of the animation: a frame's cost grows with the narrow
   // lobe's weight and differs by a factor of 1.5 across the set, so a few frames of a few
@@ -545,6 +564,9 @@ void studySet(const Options& o) {
 
 int main(int argc, char** argv) {
   std::setvbuf(stdout, nullptr, _IOLBF, 0);  // figures appear as they are measured
+  // Every table is built here: the user's disk cache is neither read nor filled (the study
+  // section measures it in a folder of its own).
+  probe_table_cache::setDirectory(std::nullopt);
   Options o;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];

@@ -2,6 +2,7 @@
 
 #include "core/color.hpp"
 #include "core/error.hpp"
+#include "renderer/probe_table_cache.hpp"
 
 #include <fmt/format.h>
 
@@ -166,7 +167,46 @@ ProbeReflection::ProbeReflection(const EnvironmentLight& env, const Vec3& wo,
     }
   }
   if (!any) return;
+  // Tables kept on disk by an earlier run (renderer/probe_table_cache.hpp) stand in for a
+  // build once they agree, to the bit, with a fresh computation at kCheckedNodes nodes.
+  std::shared_ptr<std::vector<Rgb>> stored[kMaxLobes];
+  bool check[kMaxLobes] = {};
+  bool anyStored = false;
+  for (int l = 0; l < m_lobeCount; ++l)
+    if (want[l] && (stored[l] = probe_table_cache::load(keys[l], std::size_t(r) * r)))
+      check[l] = anyStored = true;
   buildLevels(env);
+  if (anyStored) {
+    for (int l = 0; l < m_lobeCount; ++l)
+      if (check[l]) prepareLevel(levels[l]);
+    for (int node : checkedNodes()) {
+      Rgb fresh[kMaxLobes];
+      integrate(m_normals[std::size_t(node)], levels, check, fresh);
+      for (int l = 0; l < m_lobeCount; ++l) {
+        if (!check[l]) continue;
+        const Rgb& kept = (*stored[l])[std::size_t(node)];
+        if (fresh[l].x == kept.x && fresh[l].y == kept.y && fresh[l].z == kept.z) continue;
+        probe_table_cache::reject(
+            keys[l], fmt::format("node {} holds {:a}, a fresh computation gives {:a} (a table of "
+                                 "another version, or of another machine's arithmetic)",
+                                 node, kept.x, fresh[l].x));
+        check[l] = false;
+      }
+    }
+    for (int l = 0; l < m_lobeCount; ++l) {
+      if (!check[l]) continue;
+      probe_table_cache::countLoaded();
+      m_tables[std::size_t(l)] = stored[l];
+      g_cache[keys[l]] = stored[l];
+      want[l] = false;
+    }
+  }
+  if (std::none_of(want, want + m_lobeCount, [](bool w) { return w; })) {
+    trimCache();
+    m_levels = {};
+    m_prepared = {};
+    return;
+  }
   for (int l = 0; l < m_lobeCount; ++l)
     if (want[l]) prepareLevel(levels[l]);
   std::vector<Rgb> values(std::size_t(r) * r * m_lobeCount);
@@ -183,6 +223,7 @@ ProbeReflection::ProbeReflection(const EnvironmentLight& env, const Vec3& wo,
       (*table)[std::size_t(node)] = values[std::size_t(node) * m_lobeCount + l];
     m_tables[std::size_t(l)] = table;
     g_cache[keys[l]] = table;
+    probe_table_cache::store(keys[l], *table);
   }
   trimCache();
   m_levels = {};
@@ -405,6 +446,20 @@ void ProbeReflection::integrateAt(const Vec3& n, int level, Rgb* out) const {
   }
   for (int l = 0; l < m_lobeCount; ++l) prepareLevel(levels[l]);
   integrate(normalize(n), levels, want, out);
+}
+
+std::vector<int> ProbeReflection::checkedNodes() const {
+  // Nodes spread over the grid by a fixed sequence, among those facing the viewer well enough
+  // for every lobe to reflect light there.
+  std::vector<int> nodes;
+  const std::uint64_t count = std::uint64_t(m_resolution) * std::uint64_t(m_resolution);
+  std::uint64_t x = 0x9e3779b97f4a7c15ull;
+  for (int tries = 0; tries < 4096 && nodes.size() < std::size_t(kCheckedNodes); ++tries) {
+    x = x * 6364136223846793005ull + 1442695040888963407ull;
+    const int node = int((x >> 33) % count);
+    if (dot(m_normals[std::size_t(node)], m_wo) > 0.2) nodes.push_back(node);
+  }
+  return nodes;
 }
 
 ProbeReflection::Corners ProbeReflection::corners(const Vec3& n) const {

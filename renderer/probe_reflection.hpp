@@ -35,9 +35,11 @@ class ProbeReflection {
   static constexpr int kMaxLobes = 4;
 
   // wo: unit view direction (toward the viewer) in the map frame. lobes.alpha.size() must be in
-  // 1..kMaxLobes. Takes the lobes' tables from the process's cache or builds them with all
-  // threads of the calling arena (about 10 CPU seconds a lobe, on average over the study's, at
-  // the shipped probes' 512 x 256).
+  // 1..kMaxLobes. Takes the lobes' tables from the process's cache, else from the disk cache
+  // (renderer/probe_table_cache.hpp: a table is used once kCheckedNodes of its nodes computed
+  // again agree to the bit), else builds them with all threads of the calling arena (about 10
+  // CPU seconds a lobe, on average over the study's, at the shipped probes' 512 x 256) and
+  // stores them there.
   // cellsOnly prepares the probe's cells for integrateAt and builds no table (tests);
   // otherwise the cells are freed once the tables are built (they take about buildBytes at
   // their peak).
@@ -119,6 +121,9 @@ class ProbeReflection {
   // baseHeight rows.
   static int levelFor(double alpha, int baseHeight);
   Corners corners(const Vec3& n) const;  // cornersFacing without the test
+  // The nodes at which a table loaded from the disk cache is computed again and compared.
+  static constexpr int kCheckedNodes = 16;
+  std::vector<int> checkedNodes() const;
   void prepareLevel(int level) const;  // not thread-safe: the constructor and integrateAt
   void integrate(const Vec3& n, const int* lobeLevels, const bool* want, Rgb* out) const;
 

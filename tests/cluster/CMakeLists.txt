@@ -14,4 +14,4 @@ endif()
 add_test(NAME cluster.slurm
          COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/slurm-test" $<TARGET_FILE:apparatus>)
 set_tests_properties(cluster.slurm PROPERTIES LABELS "cluster" TIMEOUT 600 SKIP_RETURN_CODE 77
-                                              PROCESSORS 2)
+                                              PROCESSORS 2 ENVIRONMENT APPARATUS_CACHE_DIR=off)
