@@ -187,9 +187,10 @@ ProbeReflection::ProbeReflection(const EnvironmentLight& env, const Vec3& wo,
         const Rgb& kept = (*stored[l])[std::size_t(node)];
         if (fresh[l].x == kept.x && fresh[l].y == kept.y && fresh[l].z == kept.z) continue;
         probe_table_cache::reject(
-            keys[l], fmt::format("node {} holds {:a}, a fresh computation gives {:a} (a table of "
-                                 "another version, or of another machine's arithmetic)",
-                                 node, kept.x, fresh[l].x));
+            keys[l],
+            fmt::format("node {} holds ({:a}, {:a}, {:a}), a fresh computation gives ({:a}, {:a}, "
+                        "{:a}) (a table of another version, or of another machine's arithmetic)",
+                        node, kept.x, kept.y, kept.z, fresh[l].x, fresh[l].y, fresh[l].z));
         check[l] = false;
       }
     }
