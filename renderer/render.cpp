@@ -4,6 +4,7 @@
 #include "core/progress.hpp"
 #include "core/rng.hpp"
 #include "renderer/sampler.hpp"
+#include "renderer/shared_scene.hpp"
 #include "renderer/spatial_shading.hpp"
 
 #include <tbb/blocked_range.h>
@@ -995,25 +996,10 @@ Renderer::Renderer(const Scene& scene) : m_scene(scene) {
   if (int n = animationFrameCount(m_scene.animation); n < 1)
     throw core::Error("renderer.bad-scene",
                       fmt::format("an animation needs at least one frame, not {}", n));
-  m_geometry = std::make_unique<Geometry>(m_scene.shape, m_scene.pose);
-  std::visit(
-      [this](const auto& light) {
-        using T = std::decay_t<decltype(light)>;
-        if constexpr (std::is_same_v<T, EnvironmentMapLight>) {
-          if (light.image)
-            m_environment = std::make_unique<EnvironmentLight>(*light.image, light.intensity,
-                                                               light.path.string());
-          else
-            m_environment = std::make_unique<EnvironmentLight>(
-                EnvironmentLight::load(light.path, light.intensity));
-        } else {
-          m_environment = std::make_unique<EnvironmentLight>(
-              makeProceduralEnvironment(light.preset), light.intensity,
-              std::string("procedural ") + std::string(presetName(light.preset)));
-        }
-        m_environmentRotationDeg = light.rotationDeg;
-      },
-      m_scene.lighting);
+  m_geometry = sharedGeometry(m_scene.shape, m_scene.pose);
+  m_environment = sharedEnvironment(m_scene.lighting);
+  m_environmentRotationDeg =
+      std::visit([](const auto& light) { return light.rotationDeg; }, m_scene.lighting);
 }
 
 bool Renderer::usesProbeTable(const RenderSettings& settings) const {

@@ -26,7 +26,8 @@ namespace apparatus::renderer {
 
 class Renderer {
  public:
-  // Builds the geometry and loads the light probe. Throws core::Error for a bad shape, mesh
+  // Builds the geometry and loads the light probe, or shares those another renderer of the
+  // process built (renderer/shared_scene.hpp). Throws core::Error for a bad shape, mesh
   // file or light probe (naming the file) and for a missing material.
   explicit Renderer(const Scene& scene);
 
@@ -66,8 +67,10 @@ class Renderer {
   bool framesUseClearSides(const RenderSettings& settings) const;
 
   Scene m_scene;
-  std::unique_ptr<Geometry> m_geometry;
-  std::unique_ptr<EnvironmentLight> m_environment;
+  // Shared with the process's other renderers of the same shape and probe
+  // (renderer/shared_scene.hpp).
+  std::shared_ptr<const Geometry> m_geometry;
+  std::shared_ptr<const EnvironmentLight> m_environment;
   double m_environmentRotationDeg = 0;
   mutable std::unique_ptr<ProbeReflection> m_probeTable;
   std::unique_ptr<std::mutex> m_probeTableMutex = std::make_unique<std::mutex>();  // movable

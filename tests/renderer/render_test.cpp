@@ -2,6 +2,7 @@
 // that must reproduce the environment lookup, lobe layers that sum to the beauty image,
 // thread-count independence, cameras, animation and the adaptive noise target.
 #include "renderer/render.hpp"
+#include "renderer/shared_scene.hpp"
 #include "core/error.hpp"
 #include "core/rng.hpp"
 #include "materials/haze_edit.hpp"
@@ -275,7 +276,10 @@ TEST_CASE("skipping the rays that leave through clear sides changes no pixel",
   scene.material = hazyGloss(0.12, 0.5);
   scene.lighting = EnvironmentMapLight{venicePath(), nullptr, 30, 1};
   RenderSettings s = smallSettings(48, 8);
-  Renderer traced(scene), skipped(scene);
+  Renderer traced(scene);
+  clearSharedScenes();  // the second renderer builds a geometry of its own
+  Renderer skipped(scene);
+  REQUIRE(&traced.geometry() != &skipped.geometry());
   skipped.geometry().prepareClearSides();
   Film a = traced.renderFrame(0, s), b = skipped.renderFrame(0, s);
   checkSameImages(a, b);
