@@ -159,9 +159,11 @@ std::optional<Entry> decode(const std::string& bytes, std::string* why) {
   const std::string countText(countLine->substr(7));
   const unsigned long long count = std::strtoull(countText.c_str(), &end, 10);
   if (countText.empty() || *end != '\0') return fail("its count is not a number");
-  if (body - pos != count * 3 * sizeof(double))
-    return fail(fmt::format("it holds {} bytes of values, not the {} of {} nodes", body - pos,
-                            count * 3 * sizeof(double), count));
+  // Compared by division: count * 24 could wrap around for a count near 2^64.
+  const std::size_t bytesOfValues = body - pos, perNode = 3 * sizeof(double);
+  if (bytesOfValues % perNode != 0 || count != bytesOfValues / perNode)
+    return fail(fmt::format("it holds {} bytes of values, not {} nodes of {} bytes", bytesOfValues,
+                            count, perNode));
   Entry e;
   e.key = std::string(keyLine->substr(4));
   e.values.resize(count);

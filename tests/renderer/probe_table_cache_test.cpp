@@ -99,6 +99,19 @@ TEST_CASE("a table file decodes to what was encoded, and any damage is named",
   CHECK(why == "the file is cut short");
   CHECK_FALSE(cache::decode(std::string(200, 'x') + "\n", &why));
   CHECK(why == "the file has no checksum line");
+  // A count that does not match the values, even one whose byte count wraps around 2^64, is
+  // refused with a valid checksum too.
+  auto withCount = [&](const std::string& count) {
+    std::string b = bytes.substr(0, bytes.size() - 72);
+    const std::size_t at = b.find("values 3\n");
+    b.replace(at, 9, "values " + count + "\n");
+    return b + "sha256 " + core::sha256Hex(b) + "\n";
+  };
+  CHECK_FALSE(cache::decode(withCount("4"), &why));
+  CHECK(why == "it holds 72 bytes of values, not 4 nodes of 24 bytes");
+  // 2^61 + 3 nodes of 24 bytes are 72 bytes modulo 2^64.
+  CHECK_FALSE(cache::decode(withCount("2305843009213693955"), &why));
+  CHECK(why == "it holds 72 bytes of values, not 2305843009213693955 nodes of 24 bytes");
   // Another format version is refused even with a valid checksum.
   std::string body = bytes.substr(0, bytes.size() - 72);
   body.replace(body.find("table 1"), 7, "table 9");
