@@ -195,7 +195,8 @@ std::shared_ptr<std::vector<Rgb>> load(const std::string& key, std::size_t count
   if (!fs::exists(file, ec)) return nullptr;
   std::string bytes;
   try {
-    bytes = core::readFile(file, std::size_t(kMaxBytes));
+    // The largest table (a 513 x 513 grid) takes 6.3 MB; anything far beyond is not one.
+    bytes = core::readFile(file, std::size_t(64) << 20);
   } catch (const core::Error& e) {
     reject(key, e.message());
     return nullptr;
