@@ -13,6 +13,8 @@
 #include "renderer/mesh_io.hpp"
 #include "renderer/render.hpp"
 
+#include "support/render_fixtures.hpp"
+
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -49,21 +51,12 @@ Scene lambertScene() {
   return scene;
 }
 
-RenderSettings fixedSpp(int size, int spp) {
-  RenderSettings s;
-  s.width = s.height = size;
-  s.noiseTarget = 0;
-  s.minSpp = s.maxSpp = spp;
-  s.threads = 2;
-  return s;
-}
-
 }  // namespace
 
 TEST_CASE("regenerate renderer references", "[.renderer-references]") {
   const char* out = std::getenv("APPARATUS_REFERENCE_OUT");
   std::string dir = out ? out : std::string(APPARATUS_TEST_DATA) + "/renderer";
-  Film film = render(hazyScene(), fixedSpp(48, 8192));
+  Film film = render(hazyScene(), test::fixedSppSettings(48, 8192));
   core::Image image =
       film.toImage().selectChannels({"R", "G", "B", "A", "var.R", "var.G", "var.B"});
   image.attributes()["comment"] = "apparatus hazy-gloss blob reference, 8192 spp";
@@ -75,7 +68,7 @@ TEST_CASE("a hazy-gloss blob matches its committed reference within noise",
           "[renderer][reference]") {
   core::Image ref = core::readExr(dataPath("hazy_blob_48.exr"));
   REQUIRE(ref.width() == 48);
-  Film film = render(hazyScene(), fixedSpp(48, 128));
+  Film film = render(hazyScene(), test::fixedSppSettings(48, 128));
   const char* names[3] = {"R", "G", "B"};
   double z2 = 0, sumOurs = 0, sumRef = 0, varSum = 0;
   int n = 0;
@@ -109,7 +102,7 @@ TEST_CASE("a Lambertian blob matches Blender Cycles' render of the same scene",
           "[renderer][reference]") {
   core::Image ref = core::readExr(dataPath("cycles_lambert_blob_64.exr"));
   REQUIRE(ref.width() == 64);
-  Film film = render(lambertScene(), fixedSpp(64, 64));
+  Film film = render(lambertScene(), test::fixedSppSettings(64, 64));
   auto alpha = ref.channel("A");
   auto inside = [&](int x, int y) {
     // Fully covered in both renders, with its neighbours (the pixel filters differ).

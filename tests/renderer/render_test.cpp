@@ -10,6 +10,7 @@
 #include "materials/lambertian.hpp"
 #include "materials/ward.hpp"
 #include "renderer/embree.hpp"
+#include "support/render_fixtures.hpp"
 #include "support/run_command.hpp"
 #include "support/small_probe.hpp"
 
@@ -25,46 +26,11 @@ using core::Vec3;
 
 namespace {
 
-std::string venicePath() {
-  return std::string(APPARATUS_SOURCE_DIR) + "/assets/envmaps/venice.exr";
-}
-
-std::shared_ptr<const materials::Bsdf> hazyGloss(double alphaW = 0.2, double ratioN = 0.5) {
-  materials::HazyGlossParams p;
-  p.alphaN = 0.0396;
-  p.alphaW = alphaW;
-  p.kN = 0.95 * ratioN;
-  p.kW = 0.95 * (1 - ratioN);
-  return std::make_shared<materials::HazyGloss>(p);
-}
-
-// Two buffers hold the same bytes.
-template <typename T>
-bool same(const std::vector<T>& a, const std::vector<T>& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
-}
-
-// Every image of two films holds the same bytes: radiance, alpha, variance, spp, normals, depth
-// and every layer.
-void checkSameImages(const Film& a, const Film& b) {
-  CHECK(same(a.rgb, b.rgb));
-  CHECK(same(a.alpha, b.alpha));
-  CHECK(same(a.variance, b.variance));
-  CHECK(same(a.spp, b.spp));
-  CHECK(same(a.normal, b.normal));
-  CHECK(same(a.depth, b.depth));
-  REQUIRE(a.layers.size() == b.layers.size());
-  for (std::size_t k = 0; k < a.layers.size(); ++k) CHECK(same(a.layers[k].rgb, b.layers[k].rgb));
-}
-
-RenderSettings smallSettings(int size, int spp) {
-  RenderSettings s;
-  s.width = s.height = size;
-  s.noiseTarget = 0;  // fixed sample count
-  s.maxSpp = s.minSpp = spp;
-  s.threads = 2;
-  return s;
-}
+using test::checkSameImages;
+using test::fixedSppSettings;
+using test::hazyGloss;
+using test::sameBytes;
+using test::venicePath;
 
 // A smooth analytic probe, so that pixel footprints and a sharp lobe barely blur it.
 Rgb smoothProbe(const Vec3& d) {
@@ -104,7 +70,7 @@ Scene whiteFurnaceSphere() {
 TEST_CASE("white furnace: an albedo-1 Lambertian sphere under uniform light renders to 1",
           "[renderer][render]") {
   const Scene scene = whiteFurnaceSphere();
-  RenderSettings s = smallSettings(32, 32);
+  RenderSettings s = fixedSppSettings(32, 32);
   Film film = render(scene, s);
   int covered = 0;
   double sum = 0;
@@ -127,7 +93,7 @@ TEST_CASE("white furnace on the blob: concavities and shading normals lose littl
   scene.shape = BlobShape{3, kMaxBumpiness, 3, 5};
   scene.material = std::make_shared<materials::Lambertian>(Rgb{1, 1, 1});
   scene.lighting = ProceduralLight{EnvironmentPreset::Uniform, 0, 1};
-  RenderSettings s = smallSettings(32, 32);
+  RenderSettings s = fixedSppSettings(32, 32);
   s.maxDepth = 32;
   Film film = render(scene, s);
   double sum = 0, lowest = 1e9;
@@ -156,7 +122,7 @@ TEST_CASE("a near-mirror Ward sphere reproduces the environment lookup", "[rende
     scene.material = std::make_shared<materials::WardLobe>(ward);
     scene.lighting = EnvironmentMapLight{"smooth probe", smoothProbeImage(), rotation, 1};
     scene.camera.framing = 1.0;
-    RenderSettings s = smallSettings(48, 16);
+    RenderSettings s = fixedSppSettings(48, 16);
     s.filter = PixelFilter::Box;
     Film film = render(scene, s);
     Mat3 worldToMap = rotationY(rotation).transposed();
@@ -193,7 +159,7 @@ TEST_CASE("lobe layers sum to the beauty image", "[renderer][render][layers]") {
   scene.shape = BlobShape{2, 0.3, 3, 5};
   scene.material = hazyGloss(0.2, 0.5);
   scene.lighting = EnvironmentMapLight{venicePath(), nullptr, 30, 1};
-  RenderSettings s = smallSettings(32, 8);
+  RenderSettings s = fixedSppSettings(32, 8);
   s.background = Background::Environment;
   Film film = render(scene, s);
   REQUIRE(film.layerSets.size() == 2);
@@ -263,7 +229,7 @@ TEST_CASE("renders are byte-identical with 1 and 2 threads", "[renderer][render]
   // A different seed gives different noise.
   s.seed = 2;
   Film other = render(scene, s);
-  CHECK_FALSE(same(one.rgb, other.rgb));
+  CHECK_FALSE(sameBytes(one.rgb, other.rgb));
 }
 
 TEST_CASE("skipping the rays that leave through clear sides changes no pixel",
@@ -275,7 +241,7 @@ TEST_CASE("skipping the rays that leave through clear sides changes no pixel",
   scene.shape = BlobShape{5, 0.25, 3, 5};
   scene.material = hazyGloss(0.12, 0.5);
   scene.lighting = EnvironmentMapLight{venicePath(), nullptr, 30, 1};
-  RenderSettings s = smallSettings(48, 8);
+  RenderSettings s = fixedSppSettings(48, 8);
   Renderer traced(scene);
   clearSharedScenes();  // the second renderer builds a geometry of its own
   Renderer skipped(scene);
@@ -297,7 +263,7 @@ TEST_CASE("cameras frame the unit sphere and write normals and depth",
     scene.camera.projection = projection;
     scene.camera.framing = 1.0;
     scene.camera.fovDeg = 40;
-    RenderSettings s = smallSettings(64, 4);
+    RenderSettings s = fixedSppSettings(64, 4);
     Film film = render(scene, s);
     double coverage = 0;
     for (float a : film.alpha) coverage += a;
@@ -314,7 +280,7 @@ TEST_CASE("cameras frame the unit sphere and write normals and depth",
   }
   // Orthographic normals at a pixel right of centre point right (camera-space +x).
   scene.camera.projection = Projection::Orthographic;
-  Film film = render(scene, smallSettings(64, 4));
+  Film film = render(scene, fixedSppSettings(64, 4));
   std::size_t right = std::size_t(32) * 64 + 56;
   CHECK(film.normal[3 * right] > 0.6);
   CHECK(std::abs(film.normal[3 * right + 1]) < 0.1);
@@ -337,7 +303,7 @@ TEST_CASE("animation: a turntable frame equals the same yaw as a static pose",
   posed.animation = StillAnimation{};
   posed.frame = 0;
   posed.pose.yawDeg = 90;
-  RenderSettings s = smallSettings(32, 32);
+  RenderSettings s = fixedSppSettings(32, 32);
   Film a = render(turning, s), b = render(posed, s);
   double diff = 0, var = 0;
   for (std::size_t i = 0; i < a.rgb.size(); ++i) {
@@ -397,7 +363,7 @@ TEST_CASE("animation: a rock's frames of one pose are one render, to the byte",
   scene.lighting = ProceduralLight{EnvironmentPreset::Studio, 0, 1};
   scene.animation = RockAnimation{30, 8};
   Renderer renderer(scene);
-  RenderSettings s = smallSettings(24, 8);
+  RenderSettings s = fixedSppSettings(24, 8);
   Film f1 = renderer.renderFrame(1, s), f3 = renderer.renderFrame(3, s),
        f2 = renderer.renderFrame(2, s);
   CHECK(f1.rgb == f3.rgb);
@@ -480,7 +446,7 @@ TEST_CASE("noise is measured on the pixel as shown over the background",
   Scene black;
   black.shape = SphereShape{};
   black.material = std::make_shared<materials::Lambertian>(Rgb{0, 0, 0});
-  RenderSettings s = smallSettings(24, 64);
+  RenderSettings s = fixedSppSettings(24, 64);
   s.shownOver = 0;
   Film overBlack = render(black, s);
   for (float n : overBlack.noise) CHECK(n == 0);
@@ -497,7 +463,7 @@ TEST_CASE("noise is measured on the pixel as shown over the background",
     }
   }
   CHECK(partial > 20);
-  CHECK(same(overBlack.rgb, overGrey.rgb));  // what is measured changes, not the image
+  CHECK(sameBytes(overBlack.rgb, overGrey.rgb));  // what is measured changes, not the image
 
   // A glossy blob under the probe, adaptively sampled over black and over grey: a pixel whose
   // every sample hit the object is the same either way (its samples, count and noise); the
@@ -532,7 +498,7 @@ TEST_CASE("noise is measured on the pixel as shown over the background",
 
   // The estimate is honest where coverage varies: the spread of the shown display values over
   // independent renders against the reported noise, at the object's edge.
-  RenderSettings f = smallSettings(24, 256);
+  RenderSettings f = fixedSppSettings(24, 256);
   f.shownOver = 0.5;
   const double under = f.display.inverse(f.shownOver);
   const int runs = 6;
@@ -575,10 +541,10 @@ TEST_CASE("a silhouette pixel's coverage from camera rays alone is unbiased and 
   black.shape = SphereShape{};
   black.material = std::make_shared<materials::Lambertian>(Rgb{0, 0, 0});
   const int size = 32;
-  RenderSettings f = smallSettings(size, 4096);
+  RenderSettings f = fixedSppSettings(size, 4096);
   f.shownOver = 0.5;
   const Film reference = render(black, f);
-  RenderSettings plain = smallSettings(size, 256);
+  RenderSettings plain = fixedSppSettings(size, 256);
   plain.shownOver = 0.5;
   const Film samplesAlone = render(black, plain);
   const double under = f.display.inverse(f.shownOver);
@@ -764,7 +730,7 @@ TEST_CASE("the probe reflection table changes the noise of a render, not its mea
   // Venice at an eighth of its size: the table's set-up scales with the probe's texels.
   scene.lighting = EnvironmentMapLight{"venice / 8", testing::smallProbe("venice", 8), 0, 1};
   scene.camera.framing = 1.2;
-  RenderSettings s = smallSettings(40, 256);
+  RenderSettings s = fixedSppSettings(40, 256);
   s.probeTable = ProbeTable::Off;
   Renderer renderer(scene);
   REQUIRE_FALSE(renderer.usesProbeTable(s));
@@ -790,7 +756,7 @@ TEST_CASE("with the probe table, a first pass on clear sides shares its light sa
   scene.material = hazyGloss(0.0833, 5.0 / 6);  // the study's sharpest corner
   scene.lighting = EnvironmentMapLight{"venice / 8", testing::smallProbe("venice", 8), 0, 1};
   scene.camera.framing = 1.2;
-  RenderSettings s = smallSettings(64, 256);
+  RenderSettings s = fixedSppSettings(64, 256);
   Renderer renderer(scene);
   REQUIRE(double(s.width) * s.height * s.minSpp >= 32.0 * renderer.geometry().triangleCount());
   s.probeTable = ProbeTable::Off;
@@ -818,7 +784,7 @@ TEST_CASE("with the probe table, a first pass on clear sides shares its light sa
 
   // The rule decides, not what an earlier frame prepared: a frame too small for the clear
   // sides renders the same bytes after this one as in a renderer of its own.
-  RenderSettings small = smallSettings(24, 16);
+  RenderSettings small = fixedSppSettings(24, 16);
   small.probeTable = ProbeTable::On;
   small.noiseTarget = 0.5;
   REQUIRE(double(small.width) * small.height * small.minSpp < 32.0 * renderer.geometry().triangleCount());
@@ -832,7 +798,7 @@ TEST_CASE("with the probe table, layers still sum to the beauty image and thread
   scene.material = hazyGloss(0.1417, 0.5);
   scene.lighting = EnvironmentMapLight{"venice / 8", testing::smallProbe("venice", 8), 30, 1};
   scene.animation = RockAnimation{20, 48};
-  RenderSettings s = smallSettings(32, 16);
+  RenderSettings s = fixedSppSettings(32, 16);
   s.probeTable = ProbeTable::On;
   s.background = Background::Environment;
   s.threads = 1;
@@ -873,7 +839,7 @@ TEST_CASE("pixels next to the silhouette go on when their first samples all hit"
   a.threads = 2;
   a.seed = 31;
   Film adaptive = renderer.renderFrame(0, a);
-  RenderSettings f = smallSettings(64, 1024);
+  RenderSettings f = fixedSppSettings(64, 1024);
   f.seed = 32;
   Film fixed = renderer.renderFrame(0, f);
 

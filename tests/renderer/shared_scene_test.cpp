@@ -5,8 +5,8 @@
 #include "core/error.hpp"
 #include "core/exr_io.hpp"
 #include "core/image_io.hpp"
-#include "materials/hazy_gloss.hpp"
 #include "renderer/render.hpp"
+#include "support/render_fixtures.hpp"
 #include "support/run_command.hpp"
 
 #include <catch2/catch.hpp>
@@ -21,18 +21,10 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string venicePath() {
-  return std::string(APPARATUS_SOURCE_DIR) + "/assets/envmaps/venice.exr";
-}
-
-std::shared_ptr<const materials::Bsdf> hazyGloss(double alphaW, double ratioN) {
-  materials::HazyGlossParams p;
-  p.alphaN = 0.0396;
-  p.alphaW = alphaW;
-  p.kN = 0.95 * ratioN;
-  p.kW = 0.95 * (1 - ratioN);
-  return std::make_shared<materials::HazyGloss>(p);
-}
+using test::checkSameImages;
+using test::fixedSppSettings;
+using test::hazyGloss;
+using test::venicePath;
 
 Scene blobScene(double alphaW, std::uint64_t seed = 4, int subdivisions = 4) {
   Scene scene;
@@ -40,28 +32,6 @@ Scene blobScene(double alphaW, std::uint64_t seed = 4, int subdivisions = 4) {
   scene.material = hazyGloss(alphaW, 0.5);
   scene.lighting = EnvironmentMapLight{venicePath(), nullptr, 0, 1};
   return scene;
-}
-
-template <typename T>
-bool same(const std::vector<T>& a, const std::vector<T>& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
-}
-
-bool sameFilm(const Film& a, const Film& b) {
-  bool layers = a.layers.size() == b.layers.size();
-  for (std::size_t k = 0; layers && k < a.layers.size(); ++k)
-    layers = same(a.layers[k].rgb, b.layers[k].rgb);
-  return layers && same(a.rgb, b.rgb) && same(a.alpha, b.alpha) && same(a.variance, b.variance) &&
-         same(a.spp, b.spp) && same(a.normal, b.normal) && same(a.depth, b.depth);
-}
-
-RenderSettings fixedSettings(int size, int spp) {
-  RenderSettings s;
-  s.width = s.height = size;
-  s.noiseTarget = 0;
-  s.minSpp = s.maxSpp = spp;
-  s.threads = 2;
-  return s;
 }
 
 }  // namespace
@@ -100,8 +70,7 @@ TEST_CASE("renderers of one shape and probe share them; other shapes, poses and 
   CHECK(&g.environment() != &i.environment());
 }
 
-TEST_CASE("shapes no renderer holds are kept only a few at a time",
-          "[renderer][shared-scene]") {
+TEST_CASE("shapes no renderer holds are kept only a few at a time", "[renderer][shared-scene]") {
   clearSharedScenes();
   for (std::uint64_t seed = 1; seed <= kKeepSharedScenes + 3; ++seed)
     Renderer r(blobScene(0.1, seed, 3));
@@ -124,15 +93,15 @@ TEST_CASE("a renderer sharing another's geometry renders the same bytes as one w
   // not prepare them, on that geometry. It must match a renderer that built everything itself.
   clearSharedScenes();
   Renderer big(blobScene(0.1, 4, 3));
-  big.renderFrame(0, fixedSettings(64, 16));
+  big.renderFrame(0, fixedSppSettings(64, 16));
   Renderer small(blobScene(0.2, 4, 3));
   REQUIRE(&small.geometry() == &big.geometry());
-  const Film shared = small.renderFrame(2, fixedSettings(24, 8));
+  const Film shared = small.renderFrame(2, fixedSppSettings(24, 8));
   clearSharedScenes();
   Renderer own(blobScene(0.2, 4, 3));
   REQUIRE(&own.geometry() != &big.geometry());
-  const Film alone = own.renderFrame(2, fixedSettings(24, 8));
-  CHECK(sameFilm(shared, alone));
+  const Film alone = own.renderFrame(2, fixedSppSettings(24, 8));
+  checkSameImages(shared, alone);
 }
 
 TEST_CASE("a probe file that changes is read again, and a missing one is an error each time",
