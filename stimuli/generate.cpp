@@ -23,13 +23,18 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <ctime>
 #include <map>
 #include <mutex>
 #include <set>
 #include <thread>
+
+#include <signal.h>
+#include <unistd.h>
 
 namespace apparatus::stimuli {
 namespace fs = std::filesystem;
@@ -257,14 +262,20 @@ static ManifestStimulus writeStimulus(const fs::path& dir, const p::StimulusSpec
 
 // ---- the set -------------------------------------------------------------------------------
 
-// Temporary files a killed run left behind (core::AtomicFile names them ".NAME.tmp-PID-N").
+// Temporary files a killed run left behind (core::AtomicFile names them ".NAME.tmp-PID-N"). One
+// whose writer is still running (another generate in this folder) is left to it.
 static void removeTemporaries(const fs::path& dir) {
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) return;
   std::vector<fs::path> doomed;
   for (const auto& entry : fs::directory_iterator(dir, ec)) {
     const std::string name = entry.path().filename().string();
-    if (name.size() > 1 && name[0] == '.' && name.find(".tmp-") != std::string::npos) doomed.push_back(entry.path());
+    const auto at = name.rfind(".tmp-");
+    if (name.size() < 2 || name[0] != '.' || at == std::string::npos) continue;
+    const long pid = std::strtol(name.c_str() + at + 5, nullptr, 10);
+    if (pid > 0 && pid != long(::getpid()) && (::kill(pid_t(pid), 0) == 0 || errno == EPERM))
+      continue;
+    doomed.push_back(entry.path());
   }
   for (const auto& path : doomed) fs::remove(path, ec);
 }
@@ -312,6 +323,8 @@ GenerateReport generateSet(const p::Protocol& protocol, const GenerateOptions& o
                       {}, "use --shard I/N with 1 <= I <= N");
   core::createDirectories(options.outDir);
   const fs::path manifestPath = options.outDir / "manifest.json";
+  // A run killed while it wrote the manifest or the contact sheet left a temporary here.
+  removeTemporaries(options.outDir);
 
   std::vector<p::StimulusSpec> all = p::expand(protocol);
   const std::vector<int> shardOf = assignShards(all, options.shard.count, options.preview);

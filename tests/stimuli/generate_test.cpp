@@ -9,6 +9,7 @@
 #include "support/test_protocols.hpp"
 
 #include <catch2/catch.hpp>
+#include <fmt/format.h>
 
 #include <algorithm>
 #include <chrono>
@@ -196,6 +197,31 @@ TEST_CASE("a killed generation leaves a manifest of complete stimuli only", "[st
   // No temporary files remain in the stimulus folders.
   for (const auto& e : fs::recursive_directory_iterator(out))
     CHECK(e.path().filename().string().find(".tmp-") == std::string::npos);
+}
+
+TEST_CASE("a run removes the temporaries a killed run left beside the manifest, not a live writer's",
+          "[stimuli][generate][kill]") {
+  // What the kill test above meets only when a kill lands while the manifest or the contact
+  // sheet is being written.
+  test::TempDir dir;
+  auto protocol = tinyProtocol(dir);
+  stimuli::GenerateOptions options;
+  options.outDir = dir / "set";
+  stimuli::generateSet(protocol, options);
+  // A process that has ended, and one that runs for certain (init).
+  const pid_t gone = ::fork();
+  REQUIRE(gone >= 0);
+  if (gone == 0) _exit(0);
+  ::waitpid(gone, nullptr, 0);
+  const fs::path manifestTemp = options.outDir / fmt::format(".manifest.json.tmp-{}-0", gone);
+  const fs::path sheetTemp = options.outDir / fmt::format(".contact-sheet.png.tmp-{}-7", gone);
+  const fs::path liveTemp = options.outDir / ".manifest.json.tmp-1-0";
+  for (const auto& path : {manifestTemp, sheetTemp, liveTemp}) core::writeFileAtomic(path, "half");
+  const auto again = stimuli::generateSet(protocol, options);
+  CHECK(again.made == 0);
+  CHECK_FALSE(fs::exists(manifestTemp));
+  CHECK_FALSE(fs::exists(sheetTemp));
+  CHECK(fs::exists(liveTemp));
 }
 
 TEST_CASE("an output folder that cannot be created is a clear error", "[stimuli][generate]") {
