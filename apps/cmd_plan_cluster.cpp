@@ -136,6 +136,7 @@ void addPlanClusterCommand(CLI::App& app) {
                                         {"jobs", o->jobs},
                                         {"samples_per_core_second", plan.samplesPerCoreSecond},
                                         {"scene_seconds", plan.sceneSeconds},
+                                        {"setup_seconds", plan.setupSeconds},
                                         {"spp_fraction", plan.sppFraction},
                                         {"rate_source", plan.rateSource},
                                         {"shards", shards},

@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <atomic>
 #include <bit>
 #include <chrono>
 #include <cstdio>
@@ -31,6 +32,7 @@ std::optional<fs::path> g_override;
 Stats g_stats;
 bool g_storeWarned = false;
 std::set<std::string> g_warnedKeys;
+std::atomic<int> g_loadsSuspended{0};
 
 void warn(const std::string& message) {
   std::fprintf(stderr, "apparatus: warning: probe table cache: %s\n", message.c_str());
@@ -187,7 +189,11 @@ void reject(const std::string& key, const std::string& why) {
                      dir ? fileFor(*dir, key).string() : std::string("(no folder)"), why));
 }
 
+LoadsSuspended::LoadsSuspended() { ++g_loadsSuspended; }
+LoadsSuspended::~LoadsSuspended() { --g_loadsSuspended; }
+
 std::shared_ptr<std::vector<Rgb>> load(const std::string& key, std::size_t count) {
+  if (g_loadsSuspended.load() > 0) return nullptr;
   const auto dir = directory();
   if (!dir) return nullptr;
   const fs::path file = fileFor(*dir, key);

@@ -45,6 +45,17 @@ void setDirectory(std::optional<std::filesystem::path> dir);
 // Back to the environment's choice.
 void useEnvironment();
 
+// While one of these is alive (in any thread), load() finds nothing: every table is built, and
+// still stored. `plan-cluster` times the set-up a shard's renders do so, since the cluster's
+// cache may be cold whatever this machine's holds.
+class LoadsSuspended {
+ public:
+  LoadsSuspended();
+  ~LoadsSuspended();
+  LoadsSuspended(const LoadsSuspended&) = delete;
+  LoadsSuspended& operator=(const LoadsSuspended&) = delete;
+};
+
 // The file the table of `key` is kept in, under `dir`.
 std::filesystem::path fileFor(const std::filesystem::path& dir, const std::string& key);
 

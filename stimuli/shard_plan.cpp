@@ -3,6 +3,7 @@
 #include "core/error.hpp"
 #include "core/image_io.hpp"
 #include "protocols/stimulus_spec.hpp"
+#include "renderer/probe_table_cache.hpp"
 #include "renderer/render.hpp"
 #include "stimuli/generate.hpp"
 #include "stimuli/scene_mapping.hpp"
@@ -17,12 +18,16 @@
 #include <set>
 #include <tuple>
 
+#include <time.h>
+
 namespace apparatus::stimuli {
 namespace p = apparatus::protocols;
 
 namespace {
 
-constexpr int kProbeSize = 48;
+// The widest probe render: a shipped study frame (512 x 512) is probed whole, in about 3
+// core-seconds.
+constexpr int kProbeWidth = 512;
 constexpr int kProbes = 3;
 constexpr int kExposureProbeSize = 64;  // computeSetExposure's renders
 constexpr int kExposureProbeSpp = 16;
@@ -81,37 +86,57 @@ RenderCost costOf(const p::StimulusParams& params, bool preview) {
 
 struct Probe {
   double samplesPerCoreSecond = 0;
-  double sceneSeconds = 0;
-  double sppFraction = 1;  // mean spp reached / max spp
+  double sceneSeconds = 0;  // core-seconds: geometry and light probe (Renderer's construction)
+  double setupSeconds = 0;  // core-seconds: a full-size frame's set-up (probe tables, clear sides)
+  double sppFraction = 1;   // mean spp reached / max spp
+  int width = 0;            // of the probe frame
+  bool table = false;       // its frames use the probe reflection table
 };
 
-// Renders one stimulus small (kProbeSize px wide) with the sampling settings of the real run
-// (noise target, min and max spp, preview caps), on one core; times the scene build and the
-// samples, and notes how much of the spp budget adaptive sampling used.
+// CPU seconds of the whole process (every thread): the probes are timed in core-seconds, as the
+// rate is, whatever else this machine is doing.
+double processCpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
+
+// Builds one stimulus's scene and does the set-up its full-size frames need, then renders its
+// frame 0 with the sampling settings of the real run (noise target, min and max spp, preview
+// caps) on one core, at its own size up to kProbeWidth wide (a larger frame is scaled down,
+// which only adds silhouette: the estimate errs long). Times the three in core-seconds and notes
+// how much of the spp budget adaptive sampling used. The probe tables are built, never read
+// from this machine's disk cache, since the cluster's may be cold (they are still stored).
 Probe probeRender(const p::StimulusParams& params, std::uint64_t seed, bool preview,
                   double exposure) {
-  using clock = std::chrono::steady_clock;
-  const auto t0 = clock::now();
+  const double c0 = processCpuSeconds();
   renderer::Scene scene = makeScene(params);
   renderer::Renderer renderer(scene);
+  const double c1 = processCpuSeconds();
   renderer::RenderSettings rs = makeRenderSettings(
       params.render, makeDisplayTransform(params.tonemap, exposure), seed, preview);
-  // The set-up a full-size frame does belongs to the scene's time, and the small probe frame
-  // must then trace the way full-size frames do.
-  renderer.prepareFor(rs);
+  {
+    const renderer::probe_table_cache::LoadsSuspended built;
+    renderer.prepareFor(rs);
+  }
+  // The probe frame must trace the way full-size frames do, whatever its size.
   rs.probeTable = renderer.usesProbeTable(rs) ? renderer::ProbeTable::On : renderer::ProbeTable::Off;
-  const auto t1 = clock::now();
-  rs.height = std::max(8, kProbeSize * rs.height / std::max(1, rs.width));
-  rs.width = kProbeSize;
+  const double c2 = processCpuSeconds();
+  if (rs.width > kProbeWidth) {
+    rs.height = std::max(8, int(std::lround(double(kProbeWidth) * rs.height / rs.width)));
+    rs.width = kProbeWidth;
+  }
   rs.threads = 1;
   renderer::Film film = renderer.renderFrame(0, rs);
-  const auto t2 = clock::now();
+  const double c3 = processCpuSeconds();
   Probe probe;
-  probe.sceneSeconds = std::chrono::duration<double>(t1 - t0).count();
-  const double seconds = std::chrono::duration<double>(t2 - t1).count();
+  probe.sceneSeconds = c1 - c0;
+  probe.setupSeconds = c2 - c1;
+  probe.width = rs.width;
+  probe.table = rs.probeTable == renderer::ProbeTable::On;
   const double samples = film.stats.samples > 0 ? double(film.stats.samples)
                                                 : double(rs.width) * rs.height * film.stats.sppMean;
-  probe.samplesPerCoreSecond = samples / std::max(seconds, 1e-6);
+  probe.samplesPerCoreSecond = samples / std::max(c3 - c2, 1e-6);
   probe.sppFraction = std::clamp(film.stats.sppMean / std::max(1, rs.maxSpp), 0.0, 1.0);
   return probe;
 }
@@ -196,26 +221,36 @@ ShardPlan planShards(const p::Protocol& protocol, const ShardPlanOptions& option
     }
     const p::ToneMapSpec& tone = specs.front().stimulus.tonemap;
     const double exposure = tone.exposureMode == p::ExposureMode::Fixed ? tone.exposure : 1.0;
-    double rates = 0, scenes = 0, fraction = 0;
+    double rates = 0, scenes = 0, setups = 0, fraction = 0;
+    int narrowest = kProbeWidth, widest = 0;
+    bool tables = false;
     for (const auto* spec : probes) {
       Probe probe = probeRender(spec->stimulus, protocol.seed, options.preview, exposure);
       rates += probe.samplesPerCoreSecond;
       scenes += probe.sceneSeconds;
+      setups += probe.setupSeconds;
       fraction = std::max(fraction, probe.sppFraction);
+      narrowest = std::min(narrowest, probe.width);
+      widest = std::max(widest, probe.width);
+      tables = tables || probe.table;
     }
     if (!probes.empty()) {
       plan.sppFraction = fraction;
       plan.sceneSeconds = scenes / double(probes.size());
+      plan.setupSeconds = setups / double(probes.size());
       if (plan.samplesPerCoreSecond <= 0) {
         plan.samplesPerCoreSecond = rates / double(probes.size());
         plan.rateSource = fmt::format("measured here on one core: {:.3g} samples per second",
                                       plan.samplesPerCoreSecond);
       }
       plan.rateSource += fmt::format(
-          "; {} probe render{} at {} px reached {:.0f} % of the spp budget, "
-          "scene built in {:.2f} s",
-          probes.size(), probes.size() == 1 ? "" : "s", kProbeSize, 100 * fraction,
-          plan.sceneSeconds);
+          "; {} probe render{} {} px wide reached {:.0f} % of the spp budget; per render,"
+          " scene {:.2f} and frame set-up {:.2f} core-seconds{}",
+          probes.size(), probes.size() == 1 ? "" : "s",
+          narrowest == widest ? fmt::format("{}", widest)
+                              : fmt::format("{} to {}", narrowest, widest),
+          100 * fraction, plan.sceneSeconds, plan.setupSeconds,
+          tables ? " (probe tables built, not read from the disk cache)" : "");
     }
   }
   if (plan.rateSource.empty()) plan.rateSource = "no rate: times not estimated";
@@ -255,8 +290,11 @@ ShardPlan planShards(const p::Protocol& protocol, const ShardPlanOptions& option
           std::uint64_t(double(c->samples) * plan.sppFraction) * std::uint64_t(c->poses);
     if (plan.samplesPerCoreSecond > 0 && !costs.empty()) {
       const double rate = plan.samplesPerCoreSecond * options.cores;
-      const double fixed = double(e.renders) * plan.sceneSeconds +
-                           double(renderedCount) * plan.sceneSeconds +
+      // Core-seconds spread over the task's cores, as the table build and the samples are.
+      // Every render of the set is built once more for the exposure pass, without tables.
+      const double fixed = (double(e.renders) * (plan.sceneSeconds + plan.setupSeconds) +
+                            double(renderedCount) * plan.sceneSeconds) /
+                               double(options.cores) +
                            double(exposureSamples) / rate;
       e.seconds = fixed + double(e.expectedSamples) / rate;
       e.maxSeconds = fixed + double(e.sampleBudget) / rate;

@@ -26,11 +26,14 @@
 //        poses x pixels x C x 4                    every rendered frame, held until written
 //        + pixels x C x 4 x 3                      film, its accumulators, a manipulated copy
 //        + geometry                                 blob/sphere: 16 MiB; mesh: 12 x file size
-// Time model: renders x scene build + expected samples / (rate x cores), plus the exposure
-// probe (every render of the protocol once more at 64 px, 16 spp, with its scene build). The
-// rate, the scene-build time and the spp fraction come from up to three probe renders (first,
-// last and middle distinct render of the expansion) at 48 px with the run's own sampling
-// settings on one core, or the rate is given (the cluster's nodes may be faster or slower).
+// Time model: (renders x (scene build + frame set-up) + the exposure pass's scene builds) /
+// cores + expected samples / (rate x cores), plus the exposure pass's samples (every render of
+// the protocol once more at 64 px, 16 spp). The rate, the two set-up times (core-seconds) and
+// the spp fraction come from up to three probe renders (first, last and middle distinct render
+// of the expansion): each builds its scene and its full-size set-up (the probe tables built, not
+// read from this machine's disk cache, since the cluster's may be cold), then renders frame 0 at
+// its own size up to 512 px wide with the run's own sampling settings on one core. Or the rate
+// is given (the cluster's nodes may be faster or slower).
 //
 // The job request (`request*`) covers the largest shard with a margin: memory x 1.25 rounded
 // up to 64 MiB; time x `timeMargin` but at most maxSeconds x 1.25, in whole minutes, at least
@@ -76,7 +79,8 @@ struct ShardPlan {
   std::vector<ShardEstimate> shards;
   ShardEstimate total;              // the protocol unsharded, one task
   double samplesPerCoreSecond = 0;  // measured or given; 0 when unknown
-  double sceneSeconds = 0;          // measured scene build (geometry, light probe)
+  double sceneSeconds = 0;          // measured scene build per render (geometry, light probe)
+  double setupSeconds = 0;          // measured frame set-up per render (probe tables, clear sides)
   double sppFraction = 1;           // of the spp budget, largest over the probes
   std::string rateSource;           // how the rate was obtained
   std::uint64_t requestMemoryBytes = 0;

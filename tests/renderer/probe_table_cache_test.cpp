@@ -155,6 +155,23 @@ TEST_CASE("tables come back from the disk cache to the bit, and bad files are re
     CHECK(sameBits(tablesOf(t), built));
   }
 
+  SECTION("with loads suspended (plan-cluster timing a build) they are built, and stored again") {
+    ProbeReflection::clearCache();
+    {
+      const cache::LoadsSuspended suspended;
+      ProbeReflection t(env, wo, *m.wardLobes());
+      CHECK(sameBits(tablesOf(t), built));
+    }
+    const cache::Stats s2 = cache::stats();
+    CHECK(s2.loaded == s1.loaded);
+    CHECK(s2.rejected == s1.rejected);
+    CHECK(s2.stored - s1.stored == std::uint64_t(lobes));
+    // Once it is gone, the files are read again.
+    ProbeReflection::clearCache();
+    ProbeReflection again(env, wo, *m.wardLobes());
+    CHECK(cache::stats().loaded - s2.loaded == std::uint64_t(lobes));
+  }
+
   SECTION("a damaged file is rejected, rebuilt and replaced") {
     std::string bytes = core::readFile(files[0]);
     bytes[bytes.size() / 2] ^= 0x10;

@@ -3,16 +3,22 @@
 // the largest shard.
 #include "stimuli/shard_plan.hpp"
 #include "core/error.hpp"
+#include "core/exr_io.hpp"
+#include "core/file_io.hpp"
 #include "protocols/protocol.hpp"
 #include "protocols/stimulus_spec.hpp"
+#include "renderer/probe_reflection.hpp"
+#include "renderer/probe_table_cache.hpp"
 #include "stimuli/generate.hpp"
 #include "support/run_command.hpp"
+#include "support/small_probe.hpp"
 
 #include <fmt/format.h>
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <filesystem>
 #include <map>
 
 using namespace apparatus;
@@ -199,4 +205,48 @@ TEST_CASE("shard plan: probe renders measure a rate; plan-cluster prints the req
 
   auto zero = test::runApparatus({"plan-cluster", kTiny, "--shards", "0"});
   CHECK(zero.exitCode == 1);
+}
+
+TEST_CASE(
+    "shard plan: the probes time the probe tables' build, whatever this machine's cache holds",
+    "[stimuli][shard-plan][cache]") {
+  // The cluster's disk cache may be cold: a plan made where the tables are already on disk must
+  // not promise shards the time of reading them. A small probe keeps the build short.
+  test::TempDir dir;
+  const std::filesystem::path folder(dir.path());
+  core::writeExr(folder / "probe.exr", *testing::smallProbe("venice", 8));
+  std::string yaml = core::readFile(kTiny);
+  auto replace = [&](const std::string& from, const std::string& to) {
+    const auto at = yaml.find(from);
+    REQUIRE(at != std::string::npos);
+    yaml.replace(at, from.size(), to);
+  };
+  replace("envmap: assets/envmaps/venice.exr", "envmap: probe.exr");
+  replace("render: {size: [128, 128], noise: 1.0, max_spp: 256}",
+          "render: {size: [64, 64], noise: 1.0, max_spp: 64, probe_table: on}");
+  core::writeFileAtomic(folder / "tiny.yaml", yaml);
+  const auto protocol = protocols::load(folder / "tiny.yaml");
+
+  renderer::probe_table_cache::setDirectory(folder / "cache");
+  renderer::ProbeReflection::clearCache();
+  stimuli::ShardPlanOptions o;
+  o.shards = 2;
+  const auto s0 = renderer::probe_table_cache::stats();
+  const auto first = stimuli::planShards(protocol, o);
+  const auto s1 = renderer::probe_table_cache::stats();
+  CHECK(s1.stored > s0.stored);  // built, and kept for the runs to come
+  CHECK(first.setupSeconds > 0);
+  CHECK_THAT(first.rateSource, Catch::Contains("64 px wide"));
+  CHECK_THAT(first.rateSource, Catch::Contains("probe tables built"));
+
+  // A second plan, as a new process would make it: the tables are on disk, and built again.
+  renderer::ProbeReflection::clearCache();
+  const auto second = stimuli::planShards(protocol, o);
+  const auto s2 = renderer::probe_table_cache::stats();
+  CHECK(s2.loaded == s1.loaded);
+  CHECK(s2.stored - s1.stored == s1.stored - s0.stored);
+  CHECK(second.setupSeconds > 0);
+
+  renderer::probe_table_cache::useEnvironment();
+  renderer::ProbeReflection::clearCache();
 }
