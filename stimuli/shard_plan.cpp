@@ -12,7 +12,6 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <map>
 #include <set>
@@ -26,8 +25,14 @@ namespace p = apparatus::protocols;
 namespace {
 
 // The widest probe render: a shipped study frame (512 x 512) is probed whole, in about 3
-// core-seconds.
+// core-seconds. A frame of many samples is probed narrower, down to kNarrowestProbe: an adaptive
+// one beyond kAdaptiveProbeBudget samples at most (what a frame that never converged would take,
+// about 6 core-minutes), one of a fixed count (whose spp fraction is 1, so only the rate is
+// measured; min_spp = max_spp) beyond kFixedProbeSamples.
 constexpr int kProbeWidth = 512;
+constexpr int kNarrowestProbe = 48;
+constexpr double kAdaptiveProbeBudget = double(1 << 29);
+constexpr double kFixedProbeSamples = double(1 << 22);
 constexpr int kProbes = 3;
 constexpr int kExposureProbeSize = 64;  // computeSetExposure's renders
 constexpr int kExposureProbeSpp = 16;
@@ -103,8 +108,8 @@ double processCpuSeconds() {
 
 // Builds one stimulus's scene and does the set-up its full-size frames need, then renders its
 // frame 0 with the sampling settings of the real run (noise target, min and max spp, preview
-// caps) on one core, at its own size up to kProbeWidth wide (a larger frame is scaled down,
-// which only adds silhouette: the estimate errs long). Times the three in core-seconds and notes
+// caps) on one core, at its own size up to kProbeWidth wide and the sample budgets above (a
+// frame scaled down only gains silhouette: the estimate errs long). Times the three in core-seconds and notes
 // how much of the spp budget adaptive sampling used. The probe tables are built, never read
 // from this machine's disk cache, since the cluster's may be cold (they are still stored).
 Probe probeRender(const p::StimulusParams& params, std::uint64_t seed, bool preview,
@@ -122,9 +127,14 @@ Probe probeRender(const p::StimulusParams& params, std::uint64_t seed, bool prev
   // The probe frame must trace the way full-size frames do, whatever its size.
   rs.probeTable = renderer.usesProbeTable(rs) ? renderer::ProbeTable::On : renderer::ProbeTable::Off;
   const double c2 = processCpuSeconds();
-  if (rs.width > kProbeWidth) {
-    rs.height = std::max(8, int(std::lround(double(kProbeWidth) * rs.height / rs.width)));
-    rs.width = kProbeWidth;
+  const double aspect = double(rs.height) / double(rs.width);
+  const bool fixedCount = rs.noiseTarget <= 0 || rs.minSpp >= rs.maxSpp;
+  const double budget = fixedCount ? kFixedProbeSamples : kAdaptiveProbeBudget;
+  const int affordable = int(std::sqrt(budget / (double(std::max(1, rs.maxSpp)) * aspect)));
+  const int width = std::min(rs.width, std::max(kNarrowestProbe, std::min(kProbeWidth, affordable)));
+  if (width < rs.width) {
+    rs.height = std::max(8, int(std::lround(double(width) * aspect)));
+    rs.width = width;
   }
   rs.threads = 1;
   renderer::Film film = renderer.renderFrame(0, rs);

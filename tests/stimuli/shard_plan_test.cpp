@@ -250,3 +250,31 @@ TEST_CASE(
   renderer::probe_table_cache::useEnvironment();
   renderer::ProbeReflection::clearCache();
 }
+
+TEST_CASE("shard plan: a frame of a fixed sample count is probed narrower, at its whole count",
+          "[stimuli][shard-plan]") {
+  // 64 x 64 at 1536 spp is 6.3 M samples; a fixed count needs only the rate, from at most
+  // 2^22 samples: 52 px wide. One stimulus, so one probe.
+  test::TempDir dir;
+  std::string yaml = core::readFile(kTiny);
+  auto replace = [&](const std::string& from, const std::string& to) {
+    const auto at = yaml.find(from);
+    REQUIRE(at != std::string::npos);
+    yaml.replace(at, from.size(), to);
+  };
+  replace("alpha_w: [0.0833, 0.1417, 0.2]", "alpha_w: [0.1417]");
+  replace("ratio_n: [1/6, 4/6]", "ratio_n: [1/6]");
+  replace("render: {size: [128, 128], noise: 1.0, max_spp: 256}",
+          "render: {size: [64, 64], noise: 1.0, min_spp: 1536, max_spp: 1536, probe_table: off}");
+  yaml.replace(yaml.find("envmap: assets/"), 15, "envmap: " APPARATUS_SOURCE_DIR "/assets/");
+  const std::filesystem::path file = std::filesystem::path(dir.path()) / "fixed.yaml";
+  core::writeFileAtomic(file, yaml);
+  protocols::LoadOptions load;
+  load.allowOutsidePaths = true;
+  const auto protocol = protocols::load(file, load);
+  stimuli::ShardPlanOptions o;
+  const auto plan = stimuli::planShards(protocol, o);
+  CHECK_THAT(plan.rateSource, Catch::Contains("1 probe render 52 px wide reached 100 %"));
+  CHECK(plan.sppFraction == 1);
+  CHECK(plan.total.expectedSamples == plan.total.sampleBudget);
+}
