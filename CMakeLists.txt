@@ -21,6 +21,10 @@ endif()
 # Options, each with its reason.
 # Sanitizers catch memory and undefined-behaviour bugs in the test suite (make test-asan).
 option(APPARATUS_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+# ThreadSanitizer needs a oneTBB built with it (scripts/build-tsan-tbb; the `tsan` preset points
+# TBB_DIR there): Debian's libtbb is not instrumented, so every value handed to a task would be
+# reported as a race.
+option(APPARATUS_SANITIZE_THREAD "Build with ThreadSanitizer" OFF)
 # The test executable and its data; off for a packaging build that only needs the CLI.
 option(APPARATUS_BUILD_TESTS "Build the Catch2 test executable" ON)
 # Benchmarks pull in baselines (OpenCV) that a lab machine does not need.

@@ -3,6 +3,7 @@
 #   make test        install dependencies, build, run the whole test suite through CTest
 #   make bench       build and run the benchmarks (they print figures with their baselines)
 #   make test-asan   the test suite under AddressSanitizer + UndefinedBehaviorSanitizer
+#   make test-tsan   the test suite under ThreadSanitizer (builds an instrumented oneTBB first)
 #   make test-cluster  SLURM and munge installed, a local cluster runs a sharded generation
 #   make fuzz        every libFuzzer target for FUZZ_SECONDS each (bench/fuzz; findings fail it)
 #   make clean       remove build/ and out/
@@ -12,7 +13,7 @@ JOBS ?= $(shell nproc)
 # Seconds per fuzz target for `make fuzz` (docs/reliability.md quotes longer runs).
 FUZZ_SECONDS ?= 30
 
-.PHONY: all deps build demo test bench test-asan test-cluster fuzz clean
+.PHONY: all deps build demo test bench test-asan test-tsan test-cluster fuzz clean
 
 all: build
 
@@ -40,6 +41,10 @@ bench:
 
 test-asan:
 	@$(MAKE) --no-print-directory test PRESET=asan
+
+test-tsan: deps
+	@scripts/build-tsan-tbb
+	@$(MAKE) --no-print-directory test PRESET=tsan
 
 test-cluster:
 	@scripts/install-deps --cluster

@@ -12,8 +12,10 @@ namespace {
 
 // The inner loops of the separable blur, compiled for AVX2 as well as the baseline and chosen at
 // load time. Each output element goes through the same operations in the same order in both
-// versions (no fused multiply-add), so the results are identical bit for bit.
-#if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__)
+// versions (no fused multiply-add), so the results are identical bit for bit. Not under
+// ThreadSanitizer: it instruments the load-time resolver, which then runs before its runtime is
+// up and crashes the program before main.
+#if defined(__GNUC__) && defined(__x86_64__) && !defined(__clang__) && !defined(__SANITIZE_THREAD__)
 #define APPARATUS_SIMD_CLONES __attribute__((target_clones("avx2", "default")))
 #else
 #define APPARATUS_SIMD_CLONES

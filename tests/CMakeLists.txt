@@ -25,6 +25,10 @@ target_compile_definitions(apparatus_tests PRIVATE
 add_dependencies(apparatus_tests apparatus)
 apparatus_warnings(apparatus_tests)
 set_target_properties(apparatus_tests PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}")
+set(APPARATUS_TSAN_OPTIONS "")
+if(APPARATUS_SANITIZE_THREAD)
+  set(APPARATUS_TSAN_OPTIONS "TSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/tsan.supp")
+endif()
 if(APPARATUS_SANITIZE)
   # Leaks inside Debian's libraries (caches they keep until exit) are not ours: lsan.supp says
   # which. The CLI the tests start inherits the setting.
@@ -32,6 +36,10 @@ if(APPARATUS_SANITIZE)
       "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp:print_suppressions=0")
   catch_discover_tests(apparatus_tests WORKING_DIRECTORY "${PROJECT_BINARY_DIR}"
                        PROPERTIES ENVIRONMENT "${APPARATUS_LSAN_OPTIONS}")
+elseif(APPARATUS_SANITIZE_THREAD)
+  # Races inside Debian's libraries that are not instrumented are not ours: tsan.supp says which.
+  catch_discover_tests(apparatus_tests WORKING_DIRECTORY "${PROJECT_BINARY_DIR}"
+                       PROPERTIES ENVIRONMENT "${APPARATUS_TSAN_OPTIONS}")
 else()
   catch_discover_tests(apparatus_tests WORKING_DIRECTORY "${PROJECT_BINARY_DIR}")
 endif()

@@ -11,7 +11,11 @@ if(NOT APPARATUS_SLURMCTLD OR NOT APPARATUS_MUNGED OR NOT APPARATUS_SBATCH)
   message(STATUS "apparatus: SLURM test not registered (scripts/install-deps --cluster, or make test-cluster)")
   return()
 endif()
+set(cluster_environment APPARATUS_CACHE_DIR=off)
+if(APPARATUS_TSAN_OPTIONS)
+  list(APPEND cluster_environment "${APPARATUS_TSAN_OPTIONS}")
+endif()
 add_test(NAME cluster.slurm
          COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/slurm-test" $<TARGET_FILE:apparatus>)
 set_tests_properties(cluster.slurm PROPERTIES LABELS "cluster" TIMEOUT 600 SKIP_RETURN_CODE 77
-                                              PROCESSORS 2 ENVIRONMENT APPARATUS_CACHE_DIR=off)
+                                              PROCESSORS 2 ENVIRONMENT "${cluster_environment}")

@@ -22,6 +22,8 @@ apparatus_warnings(display_ui_layout)
 function(apparatus_ui_sanitizer_env test)
   if(APPARATUS_SANITIZE)
     set_tests_properties(${test} PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+  elseif(APPARATUS_SANITIZE_THREAD)
+    set_tests_properties(${test} PROPERTIES ENVIRONMENT "${APPARATUS_TSAN_OPTIONS}")
   endif()
 endfunction()
 
