@@ -20,6 +20,9 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
+#include <string>
+#include <utility>
+#include <vector>
 
 using namespace apparatus;
 
@@ -32,6 +35,22 @@ constexpr int kFrames = 8;
 constexpr int kPoses = 5;  // a rock of 8 frames: 0 = 4, 1 = 3, 2, 5 = 7, 6
 constexpr std::uint64_t kMaxSpp = 256;
 constexpr std::uint64_t kExposureSamples = 6 * 64 * 64 * 16;
+
+// The tiny protocol with some of its text replaced, under a small Venice probe (an eighth of each
+// side, written beside it), in `folder`.
+protocols::Protocol tinyWith(const std::filesystem::path& folder,
+                             std::vector<std::pair<std::string, std::string>> edits) {
+  core::writeExr(folder / "probe.exr", *testing::smallProbe("venice", 8));
+  edits.emplace_back("envmap: assets/envmaps/venice.exr", "envmap: probe.exr");
+  std::string yaml = core::readFile(kTiny);
+  for (const auto& [from, to] : edits) {
+    const auto at = yaml.find(from);
+    REQUIRE(at != std::string::npos);
+    yaml.replace(at, from.size(), to);
+  }
+  core::writeFileAtomic(folder / "tiny.yaml", yaml);
+  return protocols::load(folder / "tiny.yaml");
+}
 
 stimuli::ShardPlanOptions noProbe(int shards, double rate) {
   stimuli::ShardPlanOptions o;
@@ -214,18 +233,9 @@ TEST_CASE(
   // not promise shards the time of reading them. A small probe keeps the build short.
   test::TempDir dir;
   const std::filesystem::path folder(dir.path());
-  core::writeExr(folder / "probe.exr", *testing::smallProbe("venice", 8));
-  std::string yaml = core::readFile(kTiny);
-  auto replace = [&](const std::string& from, const std::string& to) {
-    const auto at = yaml.find(from);
-    REQUIRE(at != std::string::npos);
-    yaml.replace(at, from.size(), to);
-  };
-  replace("envmap: assets/envmaps/venice.exr", "envmap: probe.exr");
-  replace("render: {size: [128, 128], noise: 1.0, max_spp: 256}",
-          "render: {size: [64, 64], noise: 1.0, max_spp: 64, probe_table: on}");
-  core::writeFileAtomic(folder / "tiny.yaml", yaml);
-  const auto protocol = protocols::load(folder / "tiny.yaml");
+  const auto protocol =
+      tinyWith(folder, {{"render: {size: [128, 128], noise: 1.0, max_spp: 256}",
+                         "render: {size: [64, 64], noise: 1.0, max_spp: 64, probe_table: on}"}});
 
   renderer::probe_table_cache::setDirectory(folder / "cache");
   renderer::ProbeReflection::clearCache();
@@ -256,22 +266,12 @@ TEST_CASE("shard plan: a frame of a fixed sample count is probed narrower, at it
   // 64 x 64 at 1536 spp is 6.3 M samples; a fixed count needs only the rate, from at most
   // 2^22 samples: 52 px wide. One stimulus, so one probe.
   test::TempDir dir;
-  std::string yaml = core::readFile(kTiny);
-  auto replace = [&](const std::string& from, const std::string& to) {
-    const auto at = yaml.find(from);
-    REQUIRE(at != std::string::npos);
-    yaml.replace(at, from.size(), to);
-  };
-  replace("alpha_w: [0.0833, 0.1417, 0.2]", "alpha_w: [0.1417]");
-  replace("ratio_n: [1/6, 4/6]", "ratio_n: [1/6]");
-  replace("render: {size: [128, 128], noise: 1.0, max_spp: 256}",
-          "render: {size: [64, 64], noise: 1.0, min_spp: 1536, max_spp: 1536, probe_table: off}");
-  yaml.replace(yaml.find("envmap: assets/"), 15, "envmap: " APPARATUS_SOURCE_DIR "/assets/");
-  const std::filesystem::path file = std::filesystem::path(dir.path()) / "fixed.yaml";
-  core::writeFileAtomic(file, yaml);
-  protocols::LoadOptions load;
-  load.allowOutsidePaths = true;
-  const auto protocol = protocols::load(file, load);
+  const auto protocol = tinyWith(
+      dir.path(),
+      {{"alpha_w: [0.0833, 0.1417, 0.2]", "alpha_w: [0.1417]"},
+       {"ratio_n: [1/6, 4/6]", "ratio_n: [1/6]"},
+       {"render: {size: [128, 128], noise: 1.0, max_spp: 256}",
+        "render: {size: [64, 64], noise: 1.0, min_spp: 1536, max_spp: 1536, probe_table: off}"}});
   stimuli::ShardPlanOptions o;
   const auto plan = stimuli::planShards(protocol, o);
   CHECK_THAT(plan.rateSource, Catch::Contains("1 probe render 52 px wide reached 100 %"));
