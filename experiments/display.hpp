@@ -53,7 +53,8 @@ class Display {
   // Shows the frame drawn since beginFrame, not before `intendedNs`; returns the measured
   // time of the flip (after the swap completed).
   virtual std::int64_t present(std::int64_t intendedNs) = 0;
-  // Input received since the last call, oldest first.
+  // Input received since the last call, oldest first, each event stamped when it arrived (the
+  // window reads input while it waits to flip: docs/display.md, "Timing").
   virtual std::vector<InputEvent> pollEvents() = 0;
   // RGBA8 pixels of the frame drawn since beginFrame (call before present), top row first.
   virtual std::vector<std::uint8_t> readPixels() = 0;

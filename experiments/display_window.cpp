@@ -2,7 +2,6 @@
 #include "experiments/display.hpp"
 
 #include "core/error.hpp"
-#include "experiments/display_clock.hpp"
 #include "experiments/gl_framebuffer.hpp"
 #include "experiments/presenter.hpp"
 
@@ -16,6 +15,7 @@
 #include <cmath>
 #include <mutex>
 #include <string>
+#include <thread>
 
 namespace apparatus::experiments {
 
@@ -163,7 +163,12 @@ class WindowDisplay final : public Display {
   }
 
   std::int64_t present(std::int64_t intendedNs) override {
-    if (!m_info.hardwareVsync) waitUntilNs(intendedNs);
+    // The frame goes to the GPU now, while this thread waits for input below.
+    glFlush();
+    if (m_info.hardwareVsync)
+      awaitInputUntil(intendedNs - vsyncMarginNs());
+    else
+      awaitInputUntil(intendedNs);
     glfwSwapBuffers(m_window);
     // The swap may only queue the flip; finishing makes the time below the flip's.
     glFinish();
@@ -211,6 +216,28 @@ class WindowDisplay final : public Display {
         m_info.refreshHz = m_info.nominalRefreshHz;
     }
   }
+
+  // Waits until `untilNs` with GLFW's event loop, not asleep: each key, click or motion that
+  // arrives meanwhile runs its callback (push) at once and is stamped then, instead of at the
+  // next frame's pollEvents, up to a refresh later (response times were resolved to a refresh).
+  // The last moments are a spin that still reads the queue, as waitUntilNs spins to be on time.
+  void awaitInputUntil(std::int64_t untilNs) {
+    constexpr std::int64_t kSpinNs = 1'000'000;
+    for (std::int64_t left = untilNs - steadyNowNs(); left > kSpinNs;
+         left = untilNs - steadyNowNs())
+      glfwWaitEventsTimeout(double(left - kSpinNs) * 1e-9);
+    while (steadyNowNs() < untilNs) {
+      glfwPollEvents();
+      std::this_thread::yield();
+    }
+  }
+
+  // Under hardware vsync the swap blocks until the next vertical blank, which comes about at
+  // intendedNs (the last flip as measured plus a period). Input is awaited until half a
+  // refresh before it and the swap issued then: a measured flip that came late by up to half
+  // a refresh (a busy machine) still leaves the swap in time for its blank. What arrives in
+  // that last half waits for the next poll, so responses are resolved to half a refresh.
+  std::int64_t vsyncMarginNs() const { return periodNs() / 2; }
 
   void push(InputEvent event) {
     event.timeNs = steadyNowNs();

@@ -140,7 +140,8 @@ struct FlipSummary {
 // Something that happened during a screen, logged in the store's `events` table.
 struct PresenterEvent {
   std::string kind;  // "focus-lost", "focus-gained", "pause", "resume",
-                     // "escape-cancelled", "escape-confirmed", "timeout"
+                     // "escape-cancelled", "escape-confirmed", "timeout",
+                     // "early-response" (a 2AFC key before responses were accepted), ...
   std::int64_t steadyNs = 0;
   std::int64_t utcNs = 0;
   std::string detail;  // free text for a human reader; may be empty

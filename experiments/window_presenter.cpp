@@ -426,8 +426,27 @@ class WindowPresenter final : public Presenter {
         const std::int64_t refresh = log ? log->nextRefresh() : 0;
         FrameOutcome outcome = frame(
             [&](const std::vector<InputEvent>& events, bool blocked, FrameBuild& out) {
+              // A response counts from the first flip of the phases that accept one: a key
+              // stamped before it was pressed before the observer saw what it answers. It is
+              // logged and not taken, and the first accepting frame, drawn before that flip,
+              // takes none (nor does its layout say it accepts input).
+              const bool open = accept && acceptStartNs > 0;
+              std::vector<InputEvent> taken;
+              taken.reserve(events.size());
+              for (const InputEvent& e : events) {
+                const bool responseKey = e.type == InputType::KeyDown &&
+                                         (e.key == screen.keyCode(0) || e.key == screen.keyCode(1));
+                if (responseKey && !blocked && choice.position < 0 &&
+                    (!open || e.timeNs < acceptStartNs)) {
+                  result.events.push_back(
+                      event("early-response", e.timeNs,
+                            fmt::format("{} before responses were accepted", keyName(e.key))));
+                  continue;
+                }
+                taken.push_back(e);
+              }
               const TwoAfcScreen::Choice c =
-                  screen.frame(*m_ui, events, phase, position, accept, blocked);
+                  screen.frame(*m_ui, taken, phase, position, open, blocked);
               if (c.position >= 0) {
                 choice = c;
                 out.done = true;

@@ -325,6 +325,41 @@ TEST_CASE("2AFC side by side: the protocol's keys choose, feedback follows",
   CHECK(layout["screen"] == "blank");
 }
 
+TEST_CASE("2AFC: a key pressed before the stimuli are shown is logged, not taken",
+          "[display][headless]") {
+  test::TempDir dir("display-2afc-early");
+  test::DisplayRobot robot(dir / "layout.json");
+  WindowPresenterOptions options = headlessOptions(dir, robot, 800, 600);
+  // "f" held from the start: it is read in every frame, stamped at the frame's poll, which in
+  // the first frame of the stimuli comes before the flip that shows them.
+  options.headless.input = [](std::int64_t, std::int64_t) {
+    InputEvent e;
+    e.type = InputType::KeyDown;
+    e.key = 'F';
+    return std::vector<InputEvent>{e};
+  };
+  auto presenter = makeWindowPresenter(options);
+  TrialView trial = twoAfcTrial(2, TwoAfcLayout::SideBySide);
+  trial.timing.fixationMs = 100;
+  TrialResult result = presenter->present(trial);
+  REQUIRE_FALSE(result.aborted);
+  REQUIRE(result.choice.has_value());
+  CHECK(result.choice->position == 0);
+  // Taken at the first read after the onset flip, never before it.
+  CHECK(result.responseNs >= result.onsetNs);
+  CHECK(result.rtMs >= 0);
+  CHECK(result.rtMs < 2 * 1000.0 / 60);
+  int early = 0;
+  for (const PresenterEvent& e : result.events)
+    if (e.kind == "early-response") {
+      ++early;
+      CHECK(e.steadyNs < result.onsetNs);
+      CHECK(e.detail == "f before responses were accepted");
+    }
+  // One per frame of the fixation (100 ms: 6 frames) and the first frame of the stimuli.
+  CHECK(early >= 7);
+}
+
 TEST_CASE("2AFC in sequence: each interval and the ISI last what the protocol says",
           "[display][headless]") {
   test::TempDir dir("display-2afc-seq");

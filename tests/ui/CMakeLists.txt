@@ -35,6 +35,16 @@ foreach(mode rating 2afc)
   apparatus_ui_sanitizer_env(ui.display.${mode})
 endforeach()
 
+# Input stamped as it arrives, not when the next frame reads it.
+add_executable(display_input_timing display_input_timing.cpp)
+target_link_libraries(display_input_timing PRIVATE apparatus::experiments)
+apparatus_warnings(display_input_timing)
+add_test(NAME ui.display.input-timing
+         COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/display_input_timing_test.sh"
+                 $<TARGET_FILE:display_input_timing>)
+set_tests_properties(ui.display.input-timing PROPERTIES LABELS "ui;display" TIMEOUT 60)
+apparatus_ui_sanitizer_env(ui.display.input-timing)
+
 # End to end: `apparatus run --windowed` on a small protocol and stimulus set, then the study
 # database is checked with sqlite3 (scripts/install-deps installs it).
 find_program(APPARATUS_SQLITE3 sqlite3)
