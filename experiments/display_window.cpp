@@ -165,14 +165,20 @@ class WindowDisplay final : public Display {
   std::int64_t present(std::int64_t intendedNs) override {
     // The frame goes to the GPU now, while this thread waits for input below.
     glFlush();
-    if (m_info.hardwareVsync)
-      awaitInputUntil(intendedNs - vsyncMarginNs());
-    else
-      awaitInputUntil(intendedNs);
+    // Under hardware vsync the swap blocks until the next vertical blank, about a refresh
+    // after the last flip. Input is awaited for the first half of that refresh only, and the
+    // swap issued then: it lands on the blank it would have landed on without the wait, even
+    // when the last flip was measured late by up to half a refresh (a busy machine), and
+    // whatever the caller's intended time (a stimulus's times run on a grid from its onset at
+    // the nominal rate, which may drift from the monitor's by a few milliseconds a trial). What
+    // arrives in the second half waits for the next poll: responses are resolved to half a
+    // refresh there, and to the moment they arrive where a timer paces the flips.
+    awaitInputUntil(m_info.hardwareVsync ? m_lastFlipNs + periodNs() / 2 : intendedNs);
     glfwSwapBuffers(m_window);
     // The swap may only queue the flip; finishing makes the time below the flip's.
     glFinish();
-    return steadyNowNs();
+    m_lastFlipNs = steadyNowNs();
+    return m_lastFlipNs;
   }
 
   std::vector<InputEvent> pollEvents() override {
@@ -202,6 +208,7 @@ class WindowDisplay final : public Display {
       times.push_back(steadyNowNs());
       glfwPollEvents();
     }
+    m_lastFlipNs = times.back();
     std::vector<double> intervals;
     for (std::size_t i = 3; i < times.size(); ++i)
       intervals.push_back(double(times[i] - times[i - 1]));
@@ -231,13 +238,6 @@ class WindowDisplay final : public Display {
       std::this_thread::yield();
     }
   }
-
-  // Under hardware vsync the swap blocks until the next vertical blank, which comes about at
-  // intendedNs (the last flip as measured plus a period). Input is awaited until half a
-  // refresh before it and the swap issued then: a measured flip that came late by up to half
-  // a refresh (a busy machine) still leaves the swap in time for its blank. What arrives in
-  // that last half waits for the next poll, so responses are resolved to half a refresh.
-  std::int64_t vsyncMarginNs() const { return periodNs() / 2; }
 
   void push(InputEvent event) {
     event.timeNs = steadyNowNs();
@@ -310,6 +310,7 @@ class WindowDisplay final : public Display {
   double m_cursorY = 0;
   bool m_cursorKnown = false;
   std::vector<InputEvent> m_events;
+  std::int64_t m_lastFlipNs = 0;  // when the last swap completed
 };
 
 }  // namespace
