@@ -238,6 +238,63 @@ void integrator(const Renderer& renderer, const Options& o, Rate incoherentRate)
       "   integrator rays/s / raw incoherent rays/s: {:.3f} per wall second, {:.3f} per CPU"
       " second\n",
       rays / t / incoherentRate.wall, rays / tc / incoherentRate.cpu);
+
+  // What the parts a study frame pays for cost a drawn sample: the same frame without the
+  // probe table's control variate (the first bounce's integrand at four nodes, for the light
+  // and the BSDF sample), and without the lobe layers and AOVs. Without the table the frame
+  // needs several times the samples for the same noise (docs/renderer.md); these rates are per
+  // sample, not per unit of noise.
+  fmt::print("   the same frame without parts of the work, per drawn sample (median of 3):\n");
+  auto variant = [&](const char* what, RenderSettings v) {
+    std::vector<double> cpu;
+    Film f;
+    for (int r = 0; r < 3; ++r) {
+      double c0 = cpuNow();
+      f = renderer.renderFrame(0, v);
+      cpu.push_back(cpuNow() - c0);
+    }
+    const double drawn = double(f.stats.samples - f.stats.samplesSkipped), c = median(cpu);
+    fmt::print("     {:<44} {:6.1f} ns/CPU  {:.3f} Msamples/CPU-s  ratio {:.3f}\n", what,
+               1e9 * c / drawn, drawn / c / 1e6, drawn / c / incoherentRate.cpu);
+  };
+  fmt::print("     {:<44} {:6.1f} ns/CPU  {:.3f} Msamples/CPU-s  ratio {:.3f}\n", "as above",
+             1e9 * tc / samples, samples / tc / 1e6, samples / tc / incoherentRate.cpu);
+  RenderSettings noTable = s;
+  noTable.probeTable = ProbeTable::Off;
+  variant("without the probe table", noTable);
+  RenderSettings noLayers = s;
+  noLayers.outputs = {false, false, false, false};
+  variant("without layers and AOVs", noLayers);
+  RenderSettings neither = noLayers;
+  neither.probeTable = ProbeTable::Off;
+  variant("without either", neither);
+
+  // What the table buys: the frame rendered to the default noise target (0.5 code values,
+  // 16..1024 spp, the default display transform) with it and without it. Without it the frame
+  // takes most of a minute of CPU time: --quick renders it at 256² instead.
+  RenderSettings adaptive;
+  adaptive.width = adaptive.height = o.quick ? 256 : 512;
+  // At 256² the table is not worth its set-up by the renderer's own rule; it is asked for.
+  adaptive.threads = o.threads;
+  fmt::print(
+      "   {}x{} to the default noise target ({} code values, {}..{} spp), with and without the"
+      " probe table (its set-up not counted):\n",
+      adaptive.width, adaptive.height, adaptive.noiseTarget, adaptive.minSpp, adaptive.maxSpp);
+  double withCpu = 0;
+  for (ProbeTable table : {ProbeTable::On, ProbeTable::Off}) {
+    adaptive.probeTable = table;
+    renderer.prepareFor(adaptive);  // the table and the clear sides, outside the timing
+    const double c0 = cpuNow();
+    const Film f = renderer.renderFrame(0, adaptive);
+    const double c = cpuNow() - c0;
+    if (table == ProbeTable::On) withCpu = c;
+    fmt::print(
+        "     {:<44} {:6.2f} CPU-s  spp mean {:6.1f} max {}  {:.1f} % of pixels converged"
+        "{}\n",
+        table == ProbeTable::On ? "with the table" : "without it", c, f.stats.sppMean,
+        f.stats.sppMax, 100 * f.stats.convergedFraction,
+        table == ProbeTable::Off ? fmt::format("  ({:.1f}x the time)", c / withCpu) : "");
+  }
 }
 
 // Linear RGB planes of an EXR (or a film) and the reference's object mask.
