@@ -213,6 +213,10 @@ class Presenter {
   virtual void showEnd(const TextView& text) = 0;
   // Called once after the last screen, also after an abort.
   virtual void end() {}
+  // The screen and its timing as measured, for the session's record (a `display` event at
+  // every start and resume, since a resumed session may run on another machine); empty when
+  // there is nothing to say (a simulated observer: the session records its model).
+  virtual std::string describe() const { return {}; }
 };
 
 }  // namespace apparatus::experiments

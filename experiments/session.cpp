@@ -253,6 +253,8 @@ RunResult runSession(PreparedSession& session, const protocols::Protocol& protoc
   } else {
     store.addEvent(id, std::nullopt, eventNow("start"));
   }
+  if (const std::string display = presenter.describe(); !display.empty())
+    store.addEvent(id, std::nullopt, eventNow("display", display));
 
   TextView intro;
   intro.title = session.resumed ? "Welcome back" : protocol.title;

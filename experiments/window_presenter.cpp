@@ -87,6 +87,27 @@ class WindowPresenter final : public Presenter {
     m_display.reset();
   }
 
+  std::string describe() const override {
+    const DisplayInfo& info = m_display->info();
+    std::string pacing;
+    if (info.kind == "headless")
+      pacing = fmt::format("{:.3f} Hz {}; input from a script, stamped when read", info.refreshHz,
+                           info.virtualClock ? "on a virtual clock" : "paced by a timer");
+    else if (info.hardwareVsync)
+      pacing = fmt::format(
+          "{:.3f} Hz measured, flips on the vertical blank (nominal {:.3f} Hz); input stamped as "
+          "it arrives in the first half of each refresh, within half a refresh otherwise",
+          info.refreshHz, info.nominalRefreshHz);
+    else
+      pacing = fmt::format(
+          "{:.3f} Hz, flips paced by a timer (the swaps do not block on a vertical blank); input "
+          "stamped as it arrives",
+          info.refreshHz);
+    return fmt::format("{} {}x{}{}; {}; OpenGL {} on {}", info.kind, info.width, info.height,
+                       info.monitor.empty() ? "" : " on " + info.monitor, pacing, info.glVersion,
+                       info.glRenderer);
+  }
+
   void begin(const SessionView& session) override {
     m_continueKey = key::kSpace;
     if (!session.nextKey.empty()) {

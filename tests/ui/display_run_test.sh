@@ -115,6 +115,8 @@ case "$mode" in
 0 hazy 0.40 1
 1 glossy 0.52 2
 1 hazy 0.49 1"
+    # The session records its screen and how it was timed (Xvfb: no vertical blank).
+    expect_sql "SELECT count(*) FROM events WHERE kind = 'display' AND detail LIKE 'window %flips paced by a timer%input stamped as it arrives%OpenGL%'" "1"
     ;;
   2afc)
     start_session run1
@@ -142,6 +144,8 @@ case "$mode" in
     expect_sql "SELECT trial_idx || ' ' || choice_position || ' ' || choice_key FROM responses ORDER BY trial_idx" \
 "0 0 f
 1 1 j"
+    # Recorded again when the session resumed.
+    expect_sql "SELECT count(*) FROM events WHERE kind = 'display'" "2"
     ;;
   *) fail "unknown mode $mode" ;;
 esac
