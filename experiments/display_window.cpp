@@ -226,8 +226,8 @@ class WindowDisplay final : public Display {
 
   // Waits until `untilNs` with GLFW's event loop, not asleep: each key, click or motion that
   // arrives meanwhile runs its callback (push) at once and is stamped then, instead of at the
-  // next frame's pollEvents, up to a refresh later (response times were resolved to a refresh).
-  // The last moments are a spin that still reads the queue, as waitUntilNs spins to be on time.
+  // next frame's pollEvents, up to a refresh later. The last moments are a spin that still
+  // reads the queue, as waitUntilNs spins to be on time.
   void awaitInputUntil(std::int64_t untilNs) {
     constexpr std::int64_t kSpinNs = 1'000'000;
     for (std::int64_t left = untilNs - steadyNowNs(); left > kSpinNs;
