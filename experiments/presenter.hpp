@@ -141,7 +141,7 @@ struct FlipSummary {
 struct PresenterEvent {
   std::string kind;  // "focus-lost", "focus-gained", "pause", "resume",
                      // "escape-cancelled", "escape-confirmed", "timeout",
-                     // "early-response" (a 2AFC key before responses were accepted), ...
+                     // "early-input" (a press before its screen accepted input), ...
   std::int64_t steadyNs = 0;
   std::int64_t utcNs = 0;
   std::string detail;  // free text for a human reader; may be empty

@@ -107,16 +107,63 @@ Ui::~Ui() {
   ImGui::DestroyContext(m_context);
 }
 
-void Ui::beginFrame(const std::vector<InputEvent>& events, std::int64_t nowNs) {
+// Whether e is refused as a press stamped before acceptFromNs, or as the repeat or release
+// of one (see beginFrame); updates the keys and buttons held since a refused press.
+bool Ui::refuse(const InputEvent& e, std::int64_t acceptFromNs) {
+  switch (e.type) {
+    case InputType::KeyDown:
+      if (e.key == key::kEscape) return false;
+      if (e.timeNs >= acceptFromNs) {
+        m_refusedKeys.erase(e.key);
+        return false;
+      }
+      m_refusedKeys.insert(e.key);
+      m_refusedEvents.push_back(e);
+      return true;
+    case InputType::KeyRepeat:
+      return e.key != key::kEscape && (m_refusedKeys.count(e.key) || e.timeNs < acceptFromNs);
+    case InputType::KeyUp:
+      m_refusedKeys.erase(e.key);
+      return false;  // applied: nothing acts on a release alone
+    case InputType::MouseDown:
+    case InputType::MouseUp: {
+      const unsigned bit = e.button >= 0 && e.button < 32 ? 1u << e.button : 0u;
+      if (e.type == InputType::MouseUp) {
+        if (!(m_refusedButtons & bit)) return false;
+        m_refusedButtons &= ~bit;
+        return true;  // the release of a refused press would complete a click
+      }
+      if (e.timeNs >= acceptFromNs) return false;
+      m_refusedButtons |= bit;
+      m_refusedEvents.push_back(e);
+      return true;
+    }
+    case InputType::FocusLost:
+      // Keys held when the window loses focus never report their release.
+      m_refusedKeys.clear();
+      m_refusedButtons = 0;
+      return false;
+    default:
+      return false;
+  }
+}
+
+void Ui::beginFrame(const std::vector<InputEvent>& events, std::int64_t nowNs,
+                    std::int64_t acceptFromNs) {
   ImGui::SetCurrentContext(m_context);
   ImGuiIO& io = ImGui::GetIO();
   m_pending.insert(m_pending.end(), events.begin(), events.end());
   m_frameEvents.clear();
+  m_refusedEvents.clear();
   m_lastReleaseNs = 0;
   m_lastPressNs = 0;
   bool buttonChanged = false;
   while (!m_pending.empty()) {
     const InputEvent& e = m_pending.front();
+    if (refuse(e, acceptFromNs)) {
+      m_pending.pop_front();
+      continue;
+    }
     const bool isButton = e.type == InputType::MouseDown || e.type == InputType::MouseUp;
     // One press or release per frame, and nothing after it moves the mouse away from it.
     if (buttonChanged && (isButton || e.type == InputType::MouseMove)) break;

@@ -20,6 +20,8 @@
 #include <cstdint>
 #include <deque>
 #include <filesystem>
+#include <limits>
+#include <set>
 #include <vector>
 
 namespace apparatus::experiments {
@@ -56,9 +58,22 @@ class Ui {
     m_pending.insert(m_pending.end(), events.begin(), events.end());
   }
   // Queues `events`, applies those this frame may take, and starts an ImGui frame.
-  void beginFrame(const std::vector<InputEvent>& events, std::int64_t nowNs);
+  //
+  // Presses stamped before acceptFromNs do not act: a key press or repeat and a mouse press
+  // are refused (kept in refusedEvents(), not applied), and so are the repeats and the
+  // release of a key or button whose press was refused, until it is released. Escape and the
+  // window's close request always act, so the Escape dialog can open at any moment; releases,
+  // motion, scrolling and focus changes are applied as always. The presenter passes the first
+  // flip of the screen now accepting input (docs/display.md, "Input before a screen is shown").
+  static constexpr std::int64_t kAcceptAll = std::numeric_limits<std::int64_t>::min();
+  static constexpr std::int64_t kAcceptNone = std::numeric_limits<std::int64_t>::max();
+  void beginFrame(const std::vector<InputEvent>& events, std::int64_t nowNs,
+                  std::int64_t acceptFromNs = kAcceptAll);
   // Events applied this frame, in order (keys, mouse, focus, close).
   const std::vector<InputEvent>& frameEvents() const { return m_frameEvents; }
+  // Presses refused this frame (see beginFrame), in order; their repeats and releases are not
+  // listed.
+  const std::vector<InputEvent>& refusedEvents() const { return m_refusedEvents; }
   // Time of the latest mouse release applied this frame (0 if none): a button's click time.
   std::int64_t lastReleaseNs() const { return m_lastReleaseNs; }
   // Time of the latest mouse press applied this frame (0 if none).
@@ -75,6 +90,8 @@ class Ui {
   const UiPalette& palette() const { return m_palette; }
 
  private:
+  bool refuse(const InputEvent& e, std::int64_t acceptFromNs);
+
   int m_width;
   int m_height;
   UiPalette m_palette;
@@ -85,6 +102,9 @@ class Ui {
   float m_bodyPx = 0;
   std::deque<InputEvent> m_pending;
   std::vector<InputEvent> m_frameEvents;
+  std::vector<InputEvent> m_refusedEvents;
+  std::set<int> m_refusedKeys;  // keys held since a refused press
+  unsigned m_refusedButtons = 0;  // mouse buttons likewise, one bit each
   std::int64_t m_lastReleaseNs = 0;
   std::int64_t m_lastPressNs = 0;
   std::int64_t m_lastFrameNs = 0;

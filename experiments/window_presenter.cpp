@@ -179,7 +179,7 @@ class WindowPresenter final : public Presenter {
   FrameOutcome frame(const BuildFrame& build, std::vector<PresenterEvent>& log,
                      std::int64_t intendedNs, const std::string& captureName) {
     std::vector<InputEvent> events = m_display->pollEvents();
-    m_ui->beginFrame(events, m_display->nowNs());
+    m_ui->beginFrame(events, m_display->nowNs(), m_acceptFromNs);
     const std::vector<InputEvent>& applied = m_ui->frameEvents();
     for (const InputEvent& e : applied) {
       if (e.type == InputType::FocusLost) log.push_back(event("focus-lost", e.timeNs));
@@ -203,6 +203,20 @@ class WindowPresenter final : public Presenter {
     }
     outcome.done = out.done && !outcome.aborted;
     m_escape.addToLayout(out.layout);
+    for (const InputEvent& e : m_ui->refusedEvents())
+      log.push_back(event("early-input", e.timeNs,
+                          fmt::format("{} before the {} screen accepted input", pressName(e),
+                                      out.layout.screen)));
+    // Input counts from the first flip of a screen that accepts it (or accepts it again after a
+    // stretch that did not, as after a fixation, a 2AFC's first interval, a break's wait or the
+    // Escape dialog): a press stamped before that flip came before the observer saw what it
+    // acts on. This frame, drawn before its flip, takes none; nor does its layout say it
+    // accepts input, so scripted observers wait for the flip (docs/display.md).
+    const bool accepting = out.layout.acceptsInput;
+    const bool opens = accepting && (m_acceptFromNs == Ui::kAcceptNone ||
+                                     out.layout.screen != m_acceptingScreen ||
+                                     out.layout.trial != m_acceptingTrial);
+    if (opens) out.layout.acceptsInput = false;
     writeLayout(out.layout);
 
     m_display->beginFrame();
@@ -215,7 +229,27 @@ class WindowPresenter final : public Presenter {
       saveScreenshot(captureName);
     outcome.flipNs = m_display->present(intendedNs);
     m_lastFlipNs = outcome.flipNs;
+    if (!accepting) {
+      refuseInput();
+    } else if (opens) {
+      m_acceptFromNs = outcome.flipNs;
+      m_acceptingScreen = out.layout.screen;
+      m_acceptingTrial = out.layout.trial;
+    }
     return outcome;
+  }
+
+  // Until a screen that accepts input is shown, nothing acts (see frame).
+  void refuseInput() {
+    m_acceptFromNs = Ui::kAcceptNone;
+    m_acceptingScreen.clear();
+    m_acceptingTrial = -1;
+  }
+
+  static std::string pressName(const InputEvent& e) {
+    if (e.type == InputType::MouseDown)
+      return e.button == 0 ? "mouse click" : fmt::format("mouse button {}", e.button + 1);
+    return keyName(e.key);
   }
 
   PresenterEvent event(const std::string& kind, std::int64_t steadyNs,
@@ -227,6 +261,7 @@ class WindowPresenter final : public Presenter {
 
   // Background only, no screen; input is kept for the next screen's frames.
   void blankFrames(int count) {
+    refuseInput();
     for (int i = 0; i < count; ++i) {
       m_ui->queue(m_display->pollEvents());
       m_display->beginFrame();
@@ -239,8 +274,11 @@ class WindowPresenter final : public Presenter {
   bool blankFor(double ms, std::vector<PresenterEvent>& log) {
     const std::int64_t until = m_lastFlipNs + msToNs(ms);
     do {
-      FrameOutcome outcome = frame([](const std::vector<InputEvent>&, bool,
-                                      FrameBuild& out) { out.layout.screen = "blank"; },
+      FrameOutcome outcome = frame(
+          [](const std::vector<InputEvent>&, bool, FrameBuild& out) {
+            out.layout.screen = "blank";
+            out.layout.acceptsInput = false;
+          },
                                    log, nextIntended(), "");
       if (outcome.aborted) return false;
     } while (m_lastFlipNs + m_display->periodNs() / 2 < until);
@@ -447,27 +485,10 @@ class WindowPresenter final : public Presenter {
         const std::int64_t refresh = log ? log->nextRefresh() : 0;
         FrameOutcome outcome = frame(
             [&](const std::vector<InputEvent>& events, bool blocked, FrameBuild& out) {
-              // A response counts from the first flip of the phases that accept one: a key
-              // stamped before it was pressed before the observer saw what it answers. It is
-              // logged and not taken, and the first accepting frame, drawn before that flip,
-              // takes none (nor does its layout say it accepts input).
-              const bool open = accept && acceptStartNs > 0;
-              std::vector<InputEvent> taken;
-              taken.reserve(events.size());
-              for (const InputEvent& e : events) {
-                const bool responseKey = e.type == InputType::KeyDown &&
-                                         (e.key == screen.keyCode(0) || e.key == screen.keyCode(1));
-                if (responseKey && !blocked && choice.position < 0 &&
-                    (!open || e.timeNs < acceptStartNs)) {
-                  result.events.push_back(
-                      event("early-response", e.timeNs,
-                            fmt::format("{} before responses were accepted", keyName(e.key))));
-                  continue;
-                }
-                taken.push_back(e);
-              }
+              // A response counts from the first flip of the phases that accept one (frame():
+              // a key stamped before it is logged as early input and not taken).
               const TwoAfcScreen::Choice c =
-                  screen.frame(*m_ui, taken, phase, position, open, blocked);
+                  screen.frame(*m_ui, events, phase, position, accept, blocked);
               if (c.position >= 0) {
                 choice = c;
                 out.done = true;
@@ -592,6 +613,10 @@ class WindowPresenter final : public Presenter {
   int m_continueKey = key::kSpace;
   std::int64_t m_lastFlipNs = 0;
   std::string m_lastLayout;
+  // The first flip of the screen accepting input now, and which screen that is (frame()).
+  std::int64_t m_acceptFromNs = Ui::kAcceptNone;
+  std::string m_acceptingScreen;
+  int m_acceptingTrial = -1;
 };
 
 }  // namespace

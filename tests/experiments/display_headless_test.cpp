@@ -351,13 +351,135 @@ TEST_CASE("2AFC: a key pressed before the stimuli are shown is logged, not taken
   CHECK(result.rtMs < 2 * 1000.0 / 60);
   int early = 0;
   for (const PresenterEvent& e : result.events)
-    if (e.kind == "early-response") {
+    if (e.kind == "early-input") {
       ++early;
       CHECK(e.steadyNs < result.onsetNs);
-      CHECK(e.detail == "f before responses were accepted");
+      CHECK(e.detail == "f before the 2afc screen accepted input");
     }
   // One per frame of the fixation (100 ms: 6 frames) and the first frame of the stimuli.
   CHECK(early >= 7);
+}
+
+// The layout a presenter last wrote, or null before the first.
+nlohmann::json readLayout(const std::filesystem::path& file) {
+  std::error_code ec;
+  if (!std::filesystem::exists(file, ec)) return nullptr;
+  return nlohmann::json::parse(core::readFile(file));
+}
+
+TEST_CASE("a rating screen takes no press made before its scales were shown",
+          "[display][headless]") {
+  test::TempDir dir("display-rating-early");
+  // Where the screen puts the "hazy" track, from a first run of the same trial.
+  nlohmann::json hazy;
+  {
+    test::DisplayRobot robot(dir / "layout.json");
+    robot.waitFor("rating", 1).key(key::kEscape).key('Y');
+    WindowPresenterOptions options = headlessOptions(dir, robot, 800, 600);
+    options.headless.input = [&, robotSource = robot.source()](std::int64_t now,
+                                                               std::int64_t frames) {
+      const nlohmann::json l = readLayout(dir / "layout.json");
+      if (!l.is_null() && l["screen"] == "rating")
+        for (const auto& b : l["boxes"])
+          if (b["name"] == "scale:hazy") hazy = b;
+      return robotSource(now, frames);
+    };
+    makeWindowPresenter(options)->present(ratingTrial(1, makeStimulus("blob", 64, 1, 0)));
+    REQUIRE(hazy.is_object());
+  }
+  std::filesystem::remove(dir / "layout.json");
+  const double hx = double(hazy["x"]) + 0.9 * double(hazy["w"]);
+  const double hy = double(hazy["y"]) + 0.5 * double(hazy["h"]);
+
+  // During the fixation the observer presses Right and holds it, released six frames after
+  // the scales appear, and clicks where the "hazy" track will be at every read, the last of
+  // them in the read of the frame that first draws the scales, before its flip. Then the robot
+  // answers.
+  test::DisplayRobot robot(dir / "layout.json");
+  robot.waitFor("rating", 1)
+      .click("scale:glossy", 0.3)
+      .click("scale:hazy", 0.2)
+      .click("scale:coated", 0.6)
+      .click("next");
+  int phase = 0, shown = 0;
+  WindowPresenterOptions options = headlessOptions(dir, robot, 800, 600);
+  options.headless.input = [&, robotSource = robot.source()](std::int64_t now,
+                                                             std::int64_t frames) {
+    const nlohmann::json l = readLayout(dir / "layout.json");
+    const bool fixation = !l.is_null() && l["phase"] == "fixation";
+    std::vector<InputEvent> out;
+    if (phase == 0 && fixation) {
+      out = {InputEvent::keyDown(key::kRight)};
+      phase = 1;
+    } else if (phase == 1) {
+      InputEvent repeat = InputEvent::keyDown(key::kRight);
+      repeat.type = InputType::KeyRepeat;
+      out = {repeat};
+      if (!l.is_null() && l["phase"] == "response" && ++shown == 6) {
+        out.push_back(InputEvent::keyUp(key::kRight));
+        phase = 2;
+      }
+    } else if (phase == 2) {
+      return robotSource(now, frames);
+    }
+    if (fixation)
+      for (const InputEvent& e : {InputEvent::mouseMove(hx, hy), InputEvent::mouseDown(hx, hy),
+                                  InputEvent::mouseUp(hx, hy)})
+        out.push_back(e);
+    return out;
+  };
+  auto presenter = makeWindowPresenter(options);
+  TrialView trial = ratingTrial(1, makeStimulus("blob", 64, 1, 0));
+  trial.timing.fixationMs = 100;
+  TrialResult result = presenter->present(trial);
+  REQUIRE_FALSE(result.aborted);
+  CHECK(robot.finished());
+  REQUIRE(result.ratings.size() == 3);
+  // Only the robot's clicks moved the sliders: the held key's repeats after the onset did not
+  // step "glossy", and the clicks before the onset did not set "hazy".
+  CHECK(result.ratings[0].value == Approx(0.3).margin(0.01));
+  CHECK(result.ratings[0].changes == 1);
+  CHECK(result.ratings[1].value == Approx(0.2).margin(0.01));
+  CHECK(result.ratings[1].changes == 1);
+  for (const auto& r : result.ratings) CHECK(r.firstTouchNs > result.onsetNs);
+  std::vector<std::string> early;
+  for (const PresenterEvent& e : result.events)
+    if (e.kind == "early-input") {
+      early.push_back(e.detail);
+      CHECK(e.steadyNs < result.onsetNs);
+    }
+  // Right once (its repeats are not listed), and a click at each read from the second frame of
+  // the fixation (100 ms: six frames; the first read finds no layout yet) to the first frame
+  // of the scales.
+  REQUIRE(early.size() == 7);
+  CHECK(early[0] == "right before the rating screen accepted input");
+  for (std::size_t k = 1; k < early.size(); ++k)
+    CHECK(early[k] == "mouse click before the rating screen accepted input");
+}
+
+TEST_CASE("a key pressed before a text screen is shown does not dismiss it",
+          "[display][headless]") {
+  test::TempDir dir("display-text-early");
+  test::DisplayRobot robot(dir / "layout.json");
+  robot.waitFor("instructions").key(key::kSpace);
+  WindowPresenterOptions options = headlessOptions(dir, robot, 640, 480);
+  // Space comes in the first read of the screen, before the flip that shows it: a press
+  // meant for the screen before, say.
+  bool first = true;
+  options.headless.input = [&, robotSource = robot.source()](std::int64_t now,
+                                                             std::int64_t frames) {
+    if (!first) return robotSource(now, frames);
+    first = false;
+    return std::vector<InputEvent>{InputEvent::keyDown(key::kSpace),
+                                   InputEvent::keyUp(key::kSpace)};
+  };
+  auto presenter = makeWindowPresenter(options);
+  ScreenResult screen = presenter->showInstructions({"Instructions", "Rate each object.", "Start"});
+  CHECK_FALSE(screen.aborted);
+  CHECK(robot.finished());  // the screen waited for the robot's Space
+  REQUIRE(screen.events.size() == 1);
+  CHECK(screen.events[0].kind == "early-input");
+  CHECK(screen.events[0].detail == "space before the instructions screen accepted input");
 }
 
 TEST_CASE("2AFC in sequence: each interval and the ISI last what the protocol says",
