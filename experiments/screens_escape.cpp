@@ -27,13 +27,14 @@ std::vector<InputEvent> EscapeDialog::passThrough(const std::vector<InputEvent>&
 
 EscapeDialog::Result EscapeDialog::frame(const Ui& ui, const std::vector<InputEvent>& events) {
   Result result = Result::None;
-  bool seenOpener = false;
   for (const InputEvent& e : events) {
     if (!m_open) {
       if (opens(e)) {
+        // What follows the Escape in this frame came before the dialog was shown: it answers
+        // nothing (from the flip that shows the dialog, the presenter takes input again).
         m_open = true;
-        seenOpener = true;
         result = Result::Opened;
+        break;
       }
       continue;
     }
@@ -42,11 +43,10 @@ EscapeDialog::Result EscapeDialog::frame(const Ui& ui, const std::vector<InputEv
       m_open = false;
       return Result::Confirmed;
     }
-    if (e.key == 'N' || (e.key == key::kEscape && !seenOpener)) {
+    if (e.key == 'N' || e.key == key::kEscape) {
       m_open = false;
       return Result::Cancelled;
     }
-    seenOpener = false;
   }
   if (!m_open) return result;
 

@@ -18,7 +18,8 @@ class EscapeDialog {
 
   bool isOpen() const { return m_open; }
 
-  // Looks at this frame's events: opens on Escape / CloseRequested; while open, handles its
+  // Looks at this frame's events: opens on Escape / CloseRequested (what follows it in the
+  // same frame came before the dialog was shown and answers nothing); while open, handles its
   // keys and buttons and draws itself over everything (call after the screen is drawn, inside
   // the screen window). Returns what happened this frame.
   Result frame(const Ui& ui, const std::vector<InputEvent>& events);

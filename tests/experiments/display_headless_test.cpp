@@ -510,6 +510,41 @@ TEST_CASE("2AFC in sequence: each interval and the ISI last what the protocol sa
   CHECK(result.responseNs >= result.flips[23].measuredNs);
 }
 
+TEST_CASE("a Y typed with the Escape, before the dialog is shown, does not end the session",
+          "[display][headless]") {
+  test::TempDir dir("display-escape-early");
+  test::DisplayRobot robot(dir / "layout.json");
+  robot.waitFor("confirm-escape")
+      .click("confirm-continue")
+      .waitFor("rating", 0)
+      .click("scale:glossy", 0.5)
+      .click("scale:hazy", 0.5)
+      .click("scale:coated", 0.5)
+      .click("next");
+  WindowPresenterOptions options = headlessOptions(dir, robot, 800, 600);
+  // Once the scales accept input, Escape and Y come in one read.
+  bool sent = false;
+  options.headless.input = [&, robotSource = robot.source()](std::int64_t now,
+                                                             std::int64_t frames) {
+    if (sent) return robotSource(now, frames);
+    const nlohmann::json l = readLayout(dir / "layout.json");
+    if (l.is_null() || l["screen"] != "rating" || l["accepts_input"] != true)
+      return std::vector<InputEvent>{};
+    sent = true;
+    return std::vector<InputEvent>{InputEvent::keyDown(key::kEscape),
+                                   InputEvent::keyUp(key::kEscape), InputEvent::keyDown('Y'),
+                                   InputEvent::keyUp('Y')};
+  };
+  TrialResult result =
+      makeWindowPresenter(options)->present(ratingTrial(0, makeStimulus("blob", 64, 1, 0)));
+  CHECK_FALSE(result.aborted);
+  CHECK(robot.finished());
+  CHECK(result.ratings.size() == 3);
+  std::vector<std::string> kinds;
+  for (const auto& e : result.events) kinds.push_back(e.kind);
+  CHECK(kinds == std::vector<std::string>{"escape-cancelled"});
+}
+
 TEST_CASE("Escape asks first; No continues the trial, Yes aborts it", "[display][headless]") {
   test::TempDir dir("display-escape");
   test::DisplayRobot robot(dir / "layout.json");
