@@ -103,7 +103,7 @@ class Ui {
   std::deque<InputEvent> m_pending;
   std::vector<InputEvent> m_frameEvents;
   std::vector<InputEvent> m_refusedEvents;
-  std::set<int> m_refusedKeys;  // keys held since a refused press
+  std::set<int> m_refusedKeys;    // keys held since a refused press
   unsigned m_refusedButtons = 0;  // mouse buttons likewise, one bit each
   std::int64_t m_lastReleaseNs = 0;
   std::int64_t m_lastPressNs = 0;

@@ -204,18 +204,18 @@ class WindowPresenter final : public Presenter {
     outcome.done = out.done && !outcome.aborted;
     m_escape.addToLayout(out.layout);
     for (const InputEvent& e : m_ui->refusedEvents())
-      log.push_back(event("early-input", e.timeNs,
-                          fmt::format("{} before the {} screen accepted input", pressName(e),
-                                      out.layout.screen)));
+      log.push_back(event(
+          "early-input", e.timeNs,
+          fmt::format("{} before the {} screen accepted input", pressName(e), out.layout.screen)));
     // Input counts from the first flip of a screen that accepts it (or accepts it again after a
     // stretch that did not, as after a fixation, a 2AFC's first interval, a break's wait or the
     // Escape dialog): a press stamped before that flip came before the observer saw what it
     // acts on. This frame, drawn before its flip, takes none; nor does its layout say it
     // accepts input, so scripted observers wait for the flip (docs/display.md).
     const bool accepting = out.layout.acceptsInput;
-    const bool opens = accepting && (m_acceptFromNs == Ui::kAcceptNone ||
-                                     out.layout.screen != m_acceptingScreen ||
-                                     out.layout.trial != m_acceptingTrial);
+    const bool opens =
+        accepting && (m_acceptFromNs == Ui::kAcceptNone || out.layout.screen != m_acceptingScreen ||
+                      out.layout.trial != m_acceptingTrial);
     if (opens) out.layout.acceptsInput = false;
     writeLayout(out.layout);
 
@@ -279,7 +279,7 @@ class WindowPresenter final : public Presenter {
             out.layout.screen = "blank";
             out.layout.acceptsInput = false;
           },
-                                   log, nextIntended(), "");
+          log, nextIntended(), "");
       if (outcome.aborted) return false;
     } while (m_lastFlipNs + m_display->periodNs() / 2 < until);
     return true;
