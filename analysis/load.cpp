@@ -138,6 +138,7 @@ TidyData tidyFromSessions(const std::vector<SessionLog>& sessions,
   std::set<std::string> models;
   for (const auto& log : sessions) {
     ++data.sessions;
+    if (log.quality) data.sessionQuality.push_back(*log.quality);
     if (!log.session.observer.empty()) {
       ++data.simulatedSessions;
       if (models.insert(log.session.observer).second) data.observerModels.push_back(log.session.observer);
@@ -197,6 +198,42 @@ TidyData tidyFromSessions(const std::vector<SessionLog>& sessions,
   return data;
 }
 
+SessionQuality summariseSession(const experiments::SessionRecord& session,
+                                const std::vector<experiments::TrialTimingRecord>& trials,
+                                const std::vector<experiments::EventRecord>& events) {
+  SessionQuality q;
+  q.participant = session.participant;
+  q.sessionNumber = session.sessionNumber;
+  q.status = experiments::toString(session.status);
+  q.observer = session.observer;
+  q.displayName = session.displayName;
+  q.trialsDone = session.trialsDone;
+  q.trialsTotal = session.trialsTotal;
+  std::vector<double> refresh;
+  for (const auto& t : trials) {
+    q.timedOut += t.timedOut;
+    q.flips += t.flips.flips;
+    q.droppedFrames += t.flips.droppedFrames;
+    q.trialsWithDrops += t.flips.droppedFrames > 0;
+    q.maxLateMs = std::max(q.maxLateMs, t.flips.maxLateMs);
+    if (t.flips.refreshHz > 0) refresh.push_back(t.flips.refreshHz);
+  }
+  if (!refresh.empty()) {
+    std::sort(refresh.begin(), refresh.end());
+    const std::size_t n = refresh.size();
+    q.refreshHz = n % 2 ? refresh[n / 2] : 0.5 * (refresh[n / 2 - 1] + refresh[n / 2]);
+  }
+  for (const auto& e : events) {
+    if (e.kind == "start" || e.kind == "resume") ++q.runs;
+    else if (e.kind == "display") q.display = e.detail;
+    else if (e.kind == "focus-lost") ++q.focusLosses;
+    else if (e.kind == "escape-cancelled" || e.kind == "escape-confirmed") ++q.escapes;
+    else if (e.kind == "early-input" || e.kind == "early-response") ++q.earlyInputs;
+    else if (e.kind == "preload-late") ++q.lateOnsets;
+  }
+  return q;
+}
+
 TidyData loadStore(const fs::path& database, const StoreLoadOptions& options) {
   experiments::Store::Options so;
   so.create = false;
@@ -213,6 +250,7 @@ TidyData loadStore(const fs::path& database, const StoreLoadOptions& options) {
     log.session = s;
     log.plan = store.plan(s.id);
     log.responses = store.responses(s.id);
+    log.quality = summariseSession(s, store.trialTimings(s.id), store.events(s.id));
     if (!protocolTexts.count(s.protocolHash)) protocolTexts[s.protocolHash] = store.protocolOf(s.id);
     if (!storedSets.count(s.stimulusSetHash)) storedSets[s.stimulusSetHash] = store.stimulusSetOf(s.id);
     logs.push_back(std::move(log));

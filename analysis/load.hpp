@@ -23,6 +23,7 @@
 
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -42,7 +43,14 @@ struct SessionLog {
   experiments::SessionRecord session;
   std::vector<experiments::PlannedTrial> plan;
   std::vector<experiments::ResponseRecord> responses;
+  // How it ran (summariseSession); a log built without trials and events leaves it empty.
+  std::optional<SessionQuality> quality;
 };
+
+// How a session ran, from its trials' flip summaries and its events.
+SessionQuality summariseSession(const experiments::SessionRecord& session,
+                                const std::vector<experiments::TrialTimingRecord>& trials,
+                                const std::vector<experiments::EventRecord>& events);
 
 // Stimulus rows of a protocol's expansion (space in protocol order, parameters flattened).
 std::vector<StimulusInfo> stimuliOfProtocol(const protocols::Protocol& protocol);

@@ -487,6 +487,62 @@ void choiceSections(const StudyAnalysis& a, const ChoiceResults& c, ReportDocume
     doc.figure(it->second, "The same for each participant.");
 }
 
+// The sessions and how they ran: trials answered, the measured refresh, dropped frames, the
+// worst late flip, time-outs, focus losses, Escapes and early presses, in a table (and
+// sessions.csv), then each display as the session recorded it.
+void sessionSection(const TidyData& data, ReportDocument& doc, TableWriter& tables) {
+  if (data.sessionQuality.empty()) return;
+  std::vector<std::vector<std::string>> csv, rows;
+  int trials = 0, withDrops = 0, dropped = 0, measured = 0, measuredTrials = 0;
+  for (const SessionQuality& q : data.sessionQuality) {
+    trials += q.trialsDone;
+    withDrops += q.trialsWithDrops;
+    dropped += q.droppedFrames;
+    measured += q.refreshHz > 0;
+    if (q.refreshHz > 0) measuredTrials += q.trialsDone;
+    csv.push_back({q.participant, fmt::format("{}", q.sessionNumber), q.status, q.observer, q.displayName,
+                   fmt::format("{}", q.trialsDone), fmt::format("{}", q.trialsTotal), fmt::format("{}", q.runs),
+                   q.refreshHz > 0 ? csvNumber(q.refreshHz) : kMissing, fmt::format("{}", q.flips),
+                   fmt::format("{}", q.droppedFrames), fmt::format("{}", q.trialsWithDrops),
+                   q.refreshHz > 0 ? csvNumber(q.maxLateMs) : kMissing, fmt::format("{}", q.timedOut),
+                   fmt::format("{}", q.focusLosses), fmt::format("{}", q.escapes), fmt::format("{}", q.earlyInputs),
+                   fmt::format("{}", q.lateOnsets), q.display});
+    rows.push_back({q.participant + (q.observer.empty() ? "" : " (simulated)"), fmt::format("{}", q.sessionNumber),
+                    q.status, fmt::format("{} / {}", q.trialsDone, q.trialsTotal), fmt::format("{}", q.runs),
+                    q.refreshHz > 0 ? num(q.refreshHz, 2) + " Hz" : "-",
+                    q.refreshHz > 0 ? fmt::format("{} in {} trials", q.droppedFrames, q.trialsWithDrops) : "-",
+                    q.refreshHz > 0 ? num(q.maxLateMs, 1) + " ms" : "-", fmt::format("{}", q.timedOut),
+                    fmt::format("{}", q.focusLosses), fmt::format("{}", q.escapes), fmt::format("{}", q.earlyInputs)});
+  }
+  tables.write("sessions.csv",
+               {"participant", "session", "status", "observer", "display_profile", "trials_done", "trials_total",
+                "runs", "refresh_hz", "flips", "dropped_frames", "trials_with_dropped_frames", "max_late_ms",
+                "timed_out", "focus_lost", "escapes", "early_inputs", "late_onsets", "display"},
+               csv);
+  doc.heading("Sessions and timing");
+  std::string summary = fmt::format("{} sessions, {} trials answered.", data.sessionQuality.size(), trials);
+  if (measured > 0)
+    summary += fmt::format(" Frames were dropped in {} of the {} trials shown on a display ({} frames in all).",
+                           withDrops, measuredTrials, dropped);
+  if (measured < int(data.sessionQuality.size()))
+    summary += fmt::format(" {} sessions have no measured flips (simulated observers show nothing).",
+                           int(data.sessionQuality.size()) - measured);
+  doc.paragraph(summary +
+                " Runs: the start and each resume. Late: the worst flip, measured minus intended. Early input: "
+                "presses made before their screen accepted input, which did not act (docs/display.md).");
+  doc.table({"participant", "session", "status", "trials", "runs", "refresh", "dropped frames", "late", "time-outs",
+             "focus lost", "Escape", "early input"},
+            rows);
+  std::vector<std::string> displays;
+  for (const SessionQuality& q : data.sessionQuality)
+    if (!q.display.empty())
+      displays.push_back(fmt::format("{} session {}: {}", q.participant, q.sessionNumber, q.display));
+  if (!displays.empty()) {
+    doc.paragraph("Each session's display, as it recorded it at its last start or resume:");
+    doc.list(displays);
+  }
+}
+
 }  // namespace
 
 ReportFiles writeReport(const StudyAnalysis& a, const fs::path& folder, const ReportOptions& options) {
@@ -530,6 +586,7 @@ ReportFiles writeReport(const StudyAnalysis& a, const fs::path& folder, const Re
   doc.list(a.exclusions.describe(a.options.exclusions));
   if (a.ratings) ratingSections(a, *a.ratings, doc, png);
   if (a.choices) choiceSections(a, *a.choices, doc, png);
+  sessionSection(a.data, doc, tables);
   if (!a.notes.empty()) {
     doc.heading("Notes");
     doc.list(a.notes);
@@ -586,6 +643,18 @@ std::string headline(const StudyAnalysis& a) {
       out += fmt::format("  psychometric ({}): threshold {} {}, slope {} {}, lapse {}\n", toString(f->family),
                          num(f->threshold), interval(f->thresholdCi, 3), num(f->slope, 2), interval(f->slopeCi, 2),
                          num(f->lapse));
+  }
+  if (!a.data.sessionQuality.empty()) {
+    int trials = 0, withDrops = 0, measured = 0, early = 0;
+    for (const SessionQuality& q : a.data.sessionQuality) {
+      trials += q.trialsDone;
+      withDrops += q.trialsWithDrops;
+      measured += q.refreshHz > 0;
+      early += q.earlyInputs;
+    }
+    out += fmt::format("  sessions: {}, {} trials answered", a.data.sessionQuality.size(), trials);
+    if (measured > 0) out += fmt::format("; trials with dropped frames: {}; early presses: {}", withDrops, early);
+    out += "\n";
   }
   for (const auto& n : a.notes) out += "  note: " + n + "\n";
   return out;

@@ -73,6 +73,31 @@ struct ChoiceRow {
   const std::string& chosenStimulus() const { return chosen == 0 ? stimulusFirst : stimulusSecond; }
 };
 
+// How one session ran, from the store's trials and events: what a reader checks before
+// trusting its response times (docs/analysis.md, "Sessions and timing"). Counts cover the
+// answered trials, practice included.
+struct SessionQuality {
+  std::string participant;
+  int sessionNumber = 1;
+  std::string status;       // "running", "aborted", "completed"
+  std::string observer;     // the simulated observer's model; empty for a person
+  std::string displayName;  // the display profile's name
+  std::string display;      // the last `display` event: the screen and how it was timed
+  int trialsDone = 0;
+  int trialsTotal = 0;
+  int runs = 0;  // the start and every resume
+  int timedOut = 0;
+  int flips = 0;            // stimulus frames shown
+  int droppedFrames = 0;
+  int trialsWithDrops = 0;
+  double maxLateMs = 0;     // the worst flip, measured minus intended
+  double refreshHz = 0;     // the median measured refresh over the trials (0: not measured)
+  int focusLosses = 0;
+  int escapes = 0;          // the Escape dialog opened (cancelled or confirmed)
+  int earlyInputs = 0;      // presses made before their screen accepted input
+  int lateOnsets = 0;       // onsets that waited for the frames to be converted
+};
+
 struct TidyData {
   std::string protocolName;
   std::string protocolHash;
@@ -87,6 +112,7 @@ struct TidyData {
   std::vector<StimulusInfo> stimuli;  // in protocol expansion order
   std::vector<RatingRow> ratings;
   std::vector<ChoiceRow> choices;
+  std::vector<SessionQuality> sessionQuality;  // every session read, in store order
 
   const StimulusInfo* findStimulus(const std::string& id) const;
   const ScaleInfo* findScale(const std::string& name) const;

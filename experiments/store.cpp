@@ -739,6 +739,27 @@ std::vector<EventRecord> Store::events(std::int64_t sessionId) {
   return out;
 }
 
+std::vector<TrialTimingRecord> Store::trialTimings(std::int64_t sessionId) {
+  auto s = m_db.prepare(
+      "SELECT idx, practice, timed_out, flips, dropped_frames, refresh_hz, mean_interval_ms, "
+      "max_late_ms FROM trials WHERE session_id = ? AND done = 1 ORDER BY idx");
+  s.bind(1, sessionId);
+  std::vector<TrialTimingRecord> out;
+  while (s.step()) {
+    TrialTimingRecord t;
+    t.trialIndex = int(s.columnInt(0));
+    t.practice = s.columnInt(1) != 0;
+    t.timedOut = s.columnOptionalInt(2).value_or(0) != 0;
+    t.flips.flips = int(s.columnOptionalInt(3).value_or(0));
+    t.flips.droppedFrames = int(s.columnOptionalInt(4).value_or(0));
+    t.flips.refreshHz = s.columnOptionalDouble(5).value_or(0);
+    t.flips.meanIntervalMs = s.columnOptionalDouble(6).value_or(0);
+    t.flips.maxLateMs = s.columnOptionalDouble(7).value_or(0);
+    out.push_back(t);
+  }
+  return out;
+}
+
 int Store::flipCount(std::int64_t sessionId, int trialIndex) {
   auto s = m_db.prepare("SELECT COUNT(*) FROM flips WHERE session_id = ? AND trial_idx = ?");
   s.bind(1, sessionId).bind(2, trialIndex);

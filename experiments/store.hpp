@@ -112,6 +112,14 @@ struct EventRecord {
   std::string detail;
 };
 
+// How one answered trial was presented (read side): its row of `trials`.
+struct TrialTimingRecord {
+  int trialIndex = 0;
+  bool practice = false;
+  bool timedOut = false;
+  FlipSummary flips;  // refreshHz 0: unknown (simulated)
+};
+
 // UTC wall-clock nanoseconds as "2024-05-01T12:00:00.123456Z".
 std::string formatUtc(std::int64_t utcNs);
 
@@ -175,6 +183,8 @@ class Store {
   // --- read side ------------------------------------------------------------------------
   std::vector<ResponseRecord> responses(std::int64_t sessionId);
   std::vector<EventRecord> events(std::int64_t sessionId);
+  // The answered trials of a session, in plan order.
+  std::vector<TrialTimingRecord> trialTimings(std::int64_t sessionId);
   int flipCount(std::int64_t sessionId, int trialIndex);
 
  private:

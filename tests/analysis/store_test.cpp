@@ -359,3 +359,103 @@ TEST_CASE("apparatus analyze writes the report of a database and prints the head
   CHECK(badOption.exitCode == 1);
   CHECK(badOption.err.find("zscore") != std::string::npos);
 }
+
+TEST_CASE("the report says how each session ran: refresh, dropped frames, resumes and early presses",
+          "[analysis][store]") {
+  Study study;
+  protocols::Protocol p = loadProtocol(kRatingProtocol);
+  stimuli::Manifest m = manifestOf(p);
+  {
+    experiments::Store store = experiments::Store::open(study.db);
+    experiments::PlanInput in;
+    in.experiment = &p.experiment;
+    in.stimuli = experiments::planStimuli(m);
+    in.seed = 5;
+    std::vector<experiments::PlannedTrial> plan = experiments::plan(in);
+    REQUIRE(plan.size() >= 10);
+    experiments::NewSession ns;
+    ns.participant = "P07";
+    ns.protocol = {p.name, p.hash, p.text};
+    ns.manifest = &m;
+    ns.seed = in.seed;
+    ns.displayName = "lab-a";
+    ns.softwareVersion = "test";
+    const std::int64_t id = store.createSession(ns, plan);
+    store.addEvent(id, std::nullopt, {"start", 1, 0, ""});
+    store.addEvent(id, std::nullopt, {"display", 2, 0, "window 1920x1080; 59.951 Hz measured"});
+    // Ten trials answered over two runs: 60 flips each at 59.95 Hz (60.02 Hz in the last
+    // two), frames dropped in trials 3 (2 frames) and 7 (1), the worst flip 21.5 ms late,
+    // one time-out, one focus loss, one Escape cancelled and three early presses.
+    for (int k = 0; k < 10; ++k) {
+      if (k == 6) {
+        store.addEvent(id, k, {"resume", 3, 0, "at trial 6"});
+        store.addEvent(id, std::nullopt, {"display", 4, 0, "window 1920x1080; 60.020 Hz measured"});
+      }
+      const experiments::PlannedTrial& t = plan[std::size_t(k)];
+      experiments::TrialResult r;
+      r.onsetNs = 1000;
+      r.responseNs = 2'000'000'000;
+      r.rtMs = 1999.999;
+      r.flipSummary = {60, k == 3 ? 2 : k == 7 ? 1 : 0, k >= 8 ? 60.02 : 59.95, 16.68,
+                       k == 3 ? 21.5 : 0.4};
+      if (k == 5) {
+        r.timedOut = true;
+      } else {
+        for (const auto& scale : p.experiment.scales) r.ratings.push_back({scale.name, 0.5, 0, 0, 1});
+      }
+      if (k == 2) r.events = {{"early-input", 5, 0, "right before the rating screen accepted input"},
+                              {"early-input", 6, 0, "mouse click before the rating screen accepted input"}};
+      if (k == 4) r.events = {{"focus-lost", 7, 0, ""}, {"escape-cancelled", 8, 0, "rating"}};
+      if (k == 9) r.events = {{"early-input", 9, 0, "right before the rating screen accepted input"}};
+      store.commitTrial(id, t, r);
+    }
+  }
+
+  TidyData data = analysis::loadStore(study.db);
+  REQUIRE(data.sessionQuality.size() == 1);
+  const analysis::SessionQuality& q = data.sessionQuality[0];
+  CHECK(q.participant == "P07");
+  CHECK(q.status == "running");
+  CHECK(q.displayName == "lab-a");
+  CHECK(q.display == "window 1920x1080; 60.020 Hz measured");  // the last run's
+  CHECK(q.trialsDone == 10);
+  CHECK(q.runs == 2);
+  CHECK(q.flips == 600);
+  CHECK(q.droppedFrames == 3);
+  CHECK(q.trialsWithDrops == 2);
+  CHECK(q.maxLateMs == Approx(21.5));
+  CHECK(q.refreshHz == Approx(59.95));  // the median of eight 59.95 and two 60.02
+  CHECK(q.timedOut == 1);
+  CHECK(q.focusLosses == 1);
+  CHECK(q.escapes == 1);
+  CHECK(q.earlyInputs == 3);
+
+  const std::string out = study.dir / "report";
+  auto r = test::runApparatus({"analyze", study.db, "-o", out, "--bootstrap", "20", "--no-figures"});
+  INFO(r.out << r.err);
+  REQUIRE(r.exitCode == 0);
+  CHECK(r.out.find("sessions: 1, 10 trials answered; trials with dropped frames: 2; early presses: 3") !=
+        std::string::npos);
+  const std::string md = core::readFile(std::filesystem::path(out) / "report.md");
+  CHECK(md.find("## Sessions and timing") != std::string::npos);
+  CHECK(md.find("Frames were dropped in 2 of the 10 trials shown on a display (3 frames in all).") !=
+        std::string::npos);
+  CHECK(md.find("| P07 | 1 | running | 10 / ") != std::string::npos);
+  CHECK(md.find("P07 session 1: window 1920x1080; 60.020 Hz measured") != std::string::npos);
+  const std::filesystem::path csvFile = std::filesystem::path(out) / "sessions.csv";
+  const analysis::CsvTable csv = analysis::parseCsv(core::readFile(csvFile), csvFile.string());
+  REQUIRE(csv.rows.size() == 1);
+  auto field = [&](const char* name) {
+    const int c = csv.column(name);
+    REQUIRE(c >= 0);
+    return csv.rows[0][std::size_t(c)];
+  };
+  CHECK(field("dropped_frames") == "3");
+  CHECK(field("trials_with_dropped_frames") == "2");
+  CHECK(field("refresh_hz") == "59.95");
+  CHECK(field("max_late_ms") == "21.5");
+  CHECK(field("timed_out") == "1");
+  CHECK(field("early_inputs") == "3");
+  CHECK(field("runs") == "2");
+  CHECK(field("display") == "window 1920x1080; 60.020 Hz measured");
+}
