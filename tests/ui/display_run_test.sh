@@ -7,7 +7,8 @@
 #         must be the ones set.
 # 2afc:   F on the first trial, then Escape and Y: the session must be stored as aborted with
 #         the first answer kept; running the same command again resumes at the second trial,
-#         which J answers, and the session ends completed.
+#         which J answers, and the session ends completed; `apparatus analyze` then reports two
+#         runs, the Escape, the measured refresh and the display in sessions.csv.
 set -euo pipefail
 
 mode=$1
@@ -146,6 +147,18 @@ case "$mode" in
 1 1 j"
     # Recorded again when the session resumed.
     expect_sql "SELECT count(*) FROM events WHERE kind = 'display'" "2"
+    # The analysis reads back how the session ran: two runs, one Escape, flips measured on a
+    # window, and the display as recorded at the resume.
+    "$apparatus" analyze "$db" -o "$work/report" --no-figures --bootstrap 20 >"$work/analyze.log" 2>&1 ||
+      fail "apparatus analyze failed: $(cat "$work/analyze.log")"
+    grep -q "^  sessions: 1, 2 trials answered; trials with dropped frames: " "$work/analyze.log" ||
+      fail "no sessions line in: $(cat "$work/analyze.log")"
+    csv_sql() { sqlite3 -batch -noheader :memory: ".import --csv $work/report/sessions.csv s" "$1"; }
+    got=$(csv_sql "SELECT participant || ' ' || status || ' ' || trials_done || ' ' || runs || ' ' || escapes FROM s")
+    [ "$got" = "P01 completed 2 2 1" ] || fail "sessions.csv: $got, expected 'P01 completed 2 2 1'"
+    got=$(csv_sql "SELECT CAST(refresh_hz AS REAL) > 0 AND CAST(flips AS INTEGER) > 0 AND display LIKE 'window %OpenGL%' FROM s")
+    [ "$got" = "1" ] || fail "sessions.csv has no measured refresh, flips or display: $(cat "$work/report/sessions.csv")"
+    echo "ok: sessions.csv: $(csv_sql "SELECT 'refresh ' || refresh_hz || ' Hz, ' || flips || ' flips, ' || dropped_frames || ' dropped' FROM s")"
     ;;
   *) fail "unknown mode $mode" ;;
 esac
