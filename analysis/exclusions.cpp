@@ -28,6 +28,10 @@ void dropRows(std::vector<Row>& rows, const ExclusionRules& rules, ExclusionRepo
       ++report.tooSlowDropped;
       return true;
     }
+    if (rules.maxDroppedFrames >= 0 && r.droppedFrames > rules.maxDroppedFrames) {
+      ++report.droppedFramesDropped;
+      return true;
+    }
     return false;
   });
 }
@@ -97,6 +101,10 @@ std::vector<std::string> ExclusionReport::describe(const ExclusionRules& rules) 
     lines.push_back(fmt::format("responses faster than {} ms dropped: {}", rules.minRtMs, tooFastDropped));
   if (rules.maxRtMs > 0)
     lines.push_back(fmt::format("responses slower than {} ms dropped: {}", rules.maxRtMs, tooSlowDropped));
+  if (rules.maxDroppedFrames >= 0)
+    lines.push_back(fmt::format("responses of trials that dropped more than {} frame{} dropped: {}",
+                                rules.maxDroppedFrames, rules.maxDroppedFrames == 1 ? "" : "s",
+                                droppedFramesDropped));
   if (rules.minCompletion > 0)
     lines.push_back(fmt::format("participants need at least {:.0f} % of the most complete participant's "
                                 "responses", 100.0 * rules.minCompletion));

@@ -170,6 +170,7 @@ TidyData tidyFromSessions(const std::vector<SessionLog>& sessions,
         row.scale = r.scale;
         row.rating = r.value ? *r.value : kNaN;
         row.rtMs = r.rtMs;
+        row.droppedFrames = r.droppedFrames;
         row.practice = r.practice || t.practice;
         data.ratings.push_back(std::move(row));
       } else {
@@ -190,6 +191,7 @@ TidyData tidyFromSessions(const std::vector<SessionLog>& sessions,
         row.level = level.value;
         row.condition = level.condition;
         row.rtMs = r.rtMs;
+        row.droppedFrames = r.droppedFrames;
         row.practice = r.practice || t.practice;
         data.choices.push_back(std::move(row));
       }

@@ -53,6 +53,7 @@ struct RatingRow {
   double rating = kNaN;      // as logged (the slider position, 0 = left pole, 1 = right pole)
   double rtMs = kNaN;        // from stimulus onset to the confirmation of this scale
   bool practice = false;
+  int droppedFrames = -1;    // refreshes the trial's stimulus missed on screen; -1: not recorded
 };
 
 struct ChoiceRow {
@@ -69,6 +70,7 @@ struct ChoiceRow {
   double level = kNaN;         // value of the condition variable (abscissa of a psychometric fit)
   double rtMs = kNaN;
   bool practice = false;
+  int droppedFrames = -1;      // as RatingRow
 
   const std::string& chosenStimulus() const { return chosen == 0 ? stimulusFirst : stimulusSecond; }
 };

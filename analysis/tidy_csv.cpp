@@ -20,7 +20,7 @@ const std::vector<std::string> kRatingColumns{"stimulus_id", "scale", "rating"};
 const std::vector<std::string> kChoiceColumns{"stimulus_first", "stimulus_second", "choice", "chosen_stimulus",
                                               "correct", "condition", "level"};
 const std::vector<std::string> kCommonColumns{"participant_id", "session_id", "task", "trial",
-                                              "block", "repetition", "practice", "rt_ms"};
+                                              "block", "repetition", "practice", "rt_ms", "dropped_frames"};
 
 // A stimulus parameter and the column that holds it.
 struct ParamColumn {
@@ -68,6 +68,7 @@ std::string valueOf(const StimulusInfo* s, const ParamColumn& p) {
 }
 
 std::string intField(int v) { return fmt::format("{}", v); }
+std::string droppedField(int v) { return v < 0 ? std::string(kMissing) : intField(v); }
 
 json describeParam(const ParamColumn& p, const std::string& which) {
   std::string what = p.role == "space" ? "Coordinate of the stimulus space" : "Resolved stimulus parameter";
@@ -113,7 +114,8 @@ TidyCsv tidyToCsv(const TidyData& data) {
   std::vector<std::string> f;
   for (const auto& r : data.ratings) {
     f = {r.participant, r.session, "rating", intField(r.trial), intField(r.block), intField(r.repetition),
-         r.practice ? "1" : "0", csvNumber(r.rtMs), r.stimulusId, r.scale, csvNumber(r.rating)};
+         r.practice ? "1" : "0", csvNumber(r.rtMs), droppedField(r.droppedFrames), r.stimulusId, r.scale,
+         csvNumber(r.rating)};
     if (hasChoices) f.insert(f.end(), kChoiceColumns.size(), kMissing);
     const StimulusInfo* s = find(r.stimulusId);
     for (const auto& p : params) f.push_back(valueOf(s, p));
@@ -122,7 +124,7 @@ TidyCsv tidyToCsv(const TidyData& data) {
   }
   for (const auto& c : data.choices) {
     f = {c.participant, c.session, "2afc", intField(c.trial), intField(c.block), intField(c.repetition),
-         c.practice ? "1" : "0", csvNumber(c.rtMs)};
+         c.practice ? "1" : "0", csvNumber(c.rtMs), droppedField(c.droppedFrames)};
     if (hasRatings) f.insert(f.end(), kRatingColumns.size(), kMissing);
     f.insert(f.end(), {c.stimulusFirst, c.stimulusSecond, intField(c.chosen), c.chosenStimulus(),
                        c.correct < 0 ? std::string(kMissing) : intField(c.correct), c.condition.empty() ? kMissing : c.condition,
@@ -147,6 +149,8 @@ TidyCsv tidyToCsv(const TidyData& data) {
   side["rt_ms"] = {{"Description", "Response time from stimulus onset to the response (for a rating: to "
                                    "the confirmation of the ratings)"},
                    {"Units", "ms"}};
+  side["dropped_frames"] = {{"Description", "Refreshes on which the trial's stimulus frame was not shown as "
+                                            "intended (n/a: not recorded, as for data exported before it was)"}};
   if (hasRatings) {
     json levels = json::object();
     for (const auto& s : data.scales) levels[s.name] = fmt::format("{} (0) to {} (1)", s.left, s.right);
@@ -228,6 +232,7 @@ TidyData tidyFromCsv(const std::string& text, const json& side, const std::strin
   std::size_t cParticipant = col("participant_id"), cSession = col("session_id"), cTask = col("task"),
               cTrial = col("trial"), cBlock = col("block"), cRep = col("repetition"), cPractice = col("practice"),
               cRt = col("rt_ms");
+  const int cDropped = optionalCol("dropped_frames");  // absent from exports made before it was
   int cStim = optionalCol("stimulus_id"), cScale = optionalCol("scale"), cRating = optionalCol("rating");
   int cFirst = optionalCol("stimulus_first"), cSecond = optionalCol("stimulus_second"), cChoice = optionalCol("choice"),
       cCorrect = optionalCol("correct"), cCondition = optionalCol("condition"), cLevel = optionalCol("level");
@@ -267,6 +272,10 @@ TidyData tidyFromCsv(const std::string& text, const json& side, const std::strin
                         core::FileLoc{file, int(r) + 2, 0});
     return int(x);
   };
+  auto droppedFrames = [&](const std::vector<std::string>& row, std::size_t r) {
+    if (cDropped < 0 || row[std::size_t(cDropped)] == kMissing) return -1;
+    return integer(row[std::size_t(cDropped)], r, std::size_t(cDropped));
+  };
   for (std::size_t r = 0; r < table.rows.size(); ++r) {
     const auto& row = table.rows[r];
     const std::string& task = row[cTask];
@@ -280,6 +289,7 @@ TidyData tidyFromCsv(const std::string& text, const json& side, const std::strin
       x.repetition = integer(row[cRep], r, cRep);
       x.practice = row[cPractice] == "1";
       x.rtMs = csvParseNumber(row[cRt], file, r, "rt_ms");
+      x.droppedFrames = droppedFrames(row, r);
       x.stimulusId = row[std::size_t(cStim)];
       x.scale = row[std::size_t(cScale)];
       x.rating = csvParseNumber(row[std::size_t(cRating)], file, r, "rating");
@@ -295,6 +305,7 @@ TidyData tidyFromCsv(const std::string& text, const json& side, const std::strin
       x.repetition = integer(row[cRep], r, cRep);
       x.practice = row[cPractice] == "1";
       x.rtMs = csvParseNumber(row[cRt], file, r, "rt_ms");
+      x.droppedFrames = droppedFrames(row, r);
       x.stimulusFirst = row[std::size_t(cFirst)];
       x.stimulusSecond = row[std::size_t(cSecond)];
       x.chosen = integer(row[std::size_t(cChoice)], r, std::size_t(cChoice));

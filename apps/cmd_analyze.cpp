@@ -43,6 +43,7 @@ void addAnalyzeCommand(CLI::App& app) {
     std::string pca = "correlation";
     std::string exclude;
     double minRt = 0, maxRt = 0, minCompletion = 0, minRetest = std::nan("");
+    int maxDroppedFrames = -1;
     bool keepPractice = false;
     int bootstrap = 2000, psychometricBootstrap = 1000;
     std::uint64_t seed = 1;
@@ -68,6 +69,9 @@ void addAnalyzeCommand(CLI::App& app) {
   cmd->add_option("--exclude", o->exclude, "Participants to leave out, comma-separated (P03,P11)");
   cmd->add_option("--min-rt", o->minRt, "Drop responses faster than this (ms; 0: off)");
   cmd->add_option("--max-rt", o->maxRt, "Drop responses slower than this (ms; 0: off)");
+  cmd->add_option("--max-dropped-frames", o->maxDroppedFrames,
+                  "Drop the responses of trials whose stimulus dropped more frames than this (-1: off)")
+      ->check(CLI::Range(-1, 1 << 30));
   cmd->add_option("--min-completion", o->minCompletion,
                   "Leave out participants with fewer responses than this fraction of the most complete one (0-1)");
   cmd->add_option("--min-retest", o->minRetest,
@@ -110,6 +114,7 @@ void addAnalyzeCommand(CLI::App& app) {
     options.exclusions.keepPractice = o->keepPractice;
     options.exclusions.minRtMs = o->minRt;
     options.exclusions.maxRtMs = o->maxRt;
+    options.exclusions.maxDroppedFrames = o->maxDroppedFrames;
     options.exclusions.minCompletion = o->minCompletion;
     options.exclusions.minRetest = o->minRetest;
     if (o->bootstrap < 0 || o->psychometricBootstrap < 0)

@@ -130,6 +130,31 @@ TEST_CASE("agreement between participants is high for a shared signal and zero f
   CHECK(agreement[6].icc.icc2k < 0.5);
 }
 
+TEST_CASE("a limit on dropped frames leaves out those trials' responses, and keeps unrecorded ones",
+          "[analysis][exclusions]") {
+  apparatus::test::SimulatedStudy study;
+  study.participants = 2;
+  TidyData data = study.generate();
+  REQUIRE(data.ratings.size() > 10);
+  for (auto& row : data.ratings) row.droppedFrames = 0;
+  data.ratings[0].droppedFrames = 3;
+  data.ratings[1].droppedFrames = 1;
+  data.ratings[2].droppedFrames = -1;  // not recorded (an old export)
+  for (const auto& [limit, dropped] : {std::pair{-1, 0}, std::pair{2, 1}, std::pair{0, 2}}) {
+    ExclusionRules rules;
+    rules.maxDroppedFrames = limit;
+    ExclusionReport report;
+    TidyData kept = applyExclusions(data, rules, &report);
+    INFO("limit " << limit);
+    CHECK(report.droppedFramesDropped == dropped);
+    CHECK(kept.ratings.size() == data.ratings.size() - std::size_t(dropped));
+    const auto lines = report.describe(rules);
+    CHECK((std::find_if(lines.begin(), lines.end(), [](const std::string& l) {
+             return l.find("dropped more than") != std::string::npos;
+           }) != lines.end()) == (limit >= 0));
+  }
+}
+
 TEST_CASE("exclusions remove practice, slow responses and unreliable participants",
           "[analysis][exclusions]") {
   apparatus::test::SimulatedStudy study;

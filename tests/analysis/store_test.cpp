@@ -360,6 +360,13 @@ TEST_CASE("apparatus analyze writes the report of a database and prints the head
   CHECK(badOption.err.find("zscore") != std::string::npos);
 }
 
+// Whether the rows' practice trials are the plan's first (trials 0 and 1 here).
+static bool practiceComesFirst(const TidyData& data) {
+  for (const auto& r : data.ratings)
+    if (r.practice != (r.trial < 2)) return false;
+  return !data.ratings.empty();
+}
+
 TEST_CASE("the report says how each session ran: refresh, dropped frames, resumes and early presses",
           "[analysis][store]") {
   Study study;
@@ -458,4 +465,31 @@ TEST_CASE("the report says how each session ran: refresh, dropped frames, resume
   CHECK(field("early_inputs") == "3");
   CHECK(field("runs") == "2");
   CHECK(field("display") == "window 1920x1080; 60.020 Hz measured");
+
+  // --max-dropped-frames leaves out the responses of trials that dropped more frames than it
+  // allows (four scales a trial; trial 3 dropped 2 frames, trial 7 one), from the database and
+  // from its export alike.
+  REQUIRE(practiceComesFirst(data));
+  const std::string exported = study.dir / "study.csv";
+  REQUIRE(test::runApparatus({"export", study.db, "--format", "csv", "-o", exported}).exitCode == 0);
+  for (const std::string& input : {std::string(study.db), exported})
+    for (const auto& [limit, dropped] : {std::pair{"1", 4}, std::pair{"0", 8}}) {
+      const std::string folder = study.dir / fmt::format("report-{}", limit);
+      auto run = test::runApparatus(
+          {"analyze", input, "-o", folder, "--bootstrap", "20", "--no-figures", "--max-dropped-frames", limit});
+      INFO(input << " " << limit << ": " << run.out << run.err);
+      REQUIRE(run.exitCode == 0);
+      const std::string report = core::readFile(std::filesystem::path(folder) / "report.md");
+      CHECK(report.find(fmt::format("responses of trials that dropped more than {} frame{} dropped: {}", limit,
+                                    std::string(limit) == "1" ? "" : "s", dropped)) != std::string::npos);
+    }
+  const std::string exportedText = core::readFile(exported);
+  CHECK(exportedText.find(",dropped_frames,") != std::string::npos);
+  const analysis::CsvTable table = analysis::parseCsv(exportedText, exported);
+  const int cTrial = table.column("trial"), cDropped = table.column("dropped_frames");
+  REQUIRE((cTrial >= 0 && cDropped >= 0));
+  for (const auto& row : table.rows) {
+    const std::string& t = row[std::size_t(cTrial)];
+    CHECK(row[std::size_t(cDropped)] == (t == "3" ? "2" : t == "7" ? "1" : "0"));
+  }
 }
