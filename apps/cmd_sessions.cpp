@@ -1,4 +1,5 @@
 // apparatus sessions STUDY.sqlite: the sessions a study database holds, their status and progress.
+#include "analysis/load.hpp"
 #include "apps/commands.hpp"
 #include "experiments/store.hpp"
 
@@ -39,10 +40,29 @@ void addSessionsCommand(CLI::App& app) {
     for (auto& s : store.sessions())
       if (options->participant.empty() || s.participant == options->participant)
         sessions.push_back(std::move(s));
+    // How each ran, as the analysis report's "Sessions and timing" counts it.
+    std::vector<analysis::SessionQuality> quality;
+    for (const auto& s : sessions)
+      quality.push_back(analysis::summariseSession(s, store.trialTimings(s.id), store.events(s.id)));
 
     if (options->json) {
       nlohmann::json all = nlohmann::json::array();
-      for (const auto& s : sessions)
+      for (std::size_t i = 0; i < sessions.size(); ++i) {
+        const auto& s = sessions[i];
+        const analysis::SessionQuality& q = quality[i];
+        const bool measured = q.refreshHz > 0;
+        nlohmann::json timing = {{"runs", q.runs},
+                                 {"refresh_hz", measured ? nlohmann::json(q.refreshHz) : nlohmann::json()},
+                                 {"flips", q.flips},
+                                 {"dropped_frames", q.droppedFrames},
+                                 {"trials_with_dropped_frames", q.trialsWithDrops},
+                                 {"max_late_ms", measured ? nlohmann::json(q.maxLateMs) : nlohmann::json()},
+                                 {"timed_out", q.timedOut},
+                                 {"focus_lost", q.focusLosses},
+                                 {"escapes", q.escapes},
+                                 {"early_inputs", q.earlyInputs},
+                                 {"late_onsets", q.lateOnsets},
+                                 {"display", q.display}};
         all.push_back({{"id", s.id},
                        {"participant", s.participant},
                        {"protocol", s.protocolName},
@@ -58,7 +78,9 @@ void addSessionsCommand(CLI::App& app) {
                        {"display", s.displayName},
                        {"software_version", s.softwareVersion},
                        {"created_utc", s.createdUtc},
-                       {"updated_utc", s.updatedUtc}});
+                       {"updated_utc", s.updatedUtc},
+                       {"timing", timing}});
+      }
       fmt::print("{}\n", nlohmann::json{{"database", options->database},
                                         {"schema_version", store.schemaVersion()},
                                         {"sessions", all}}
@@ -69,15 +91,21 @@ void addSessionsCommand(CLI::App& app) {
                sessions.size() == 1 ? "" : "s", store.schemaVersion(),
                options->check ? ", integrity ok" : "");
     if (sessions.empty()) return;
-    fmt::print("  {:>4}  {:<12} {:<24} {:>3}  {:<9} {:>11}  {:<20} {}\n", "id", "participant",
-               "protocol", "#", "status", "trials", "observer", "last change (UTC)");
-    for (const auto& s : sessions)
-      fmt::print("  {:>4}  {:<12} {:<24} {:>3}  {:<9} {:>5}/{:<5}  {:<20} {}\n", s.id,
+    fmt::print("  {:>4}  {:<12} {:<24} {:>3}  {:<9} {:>11}  {:<16} {:<20} {}\n", "id",
+               "participant", "protocol", "#", "status", "trials", "dropped frames", "observer",
+               "last change (UTC)");
+    for (std::size_t i = 0; i < sessions.size(); ++i) {
+      const auto& s = sessions[i];
+      const analysis::SessionQuality& q = quality[i];
+      const std::string dropped =
+          q.refreshHz > 0 ? fmt::format("{} in {} trials", q.droppedFrames, q.trialsWithDrops) : "-";
+      fmt::print("  {:>4}  {:<12} {:<24} {:>3}  {:<9} {:>5}/{:<5}  {:<16} {:<20} {}\n", s.id,
                  s.participant, s.protocolName, s.sessionNumber, experiments::toString(s.status),
-                 s.trialsDone, s.trialsTotal,
+                 s.trialsDone, s.trialsTotal, dropped,
                  s.observer.empty() ? "person"
                                     : "simulated: " + s.observer.substr(0, s.observer.find(' ')),
                  s.updatedUtc.substr(0, 19));
+    }
   });
 }
 

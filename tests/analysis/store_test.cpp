@@ -16,6 +16,7 @@
 
 #include <catch2/catch.hpp>
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include <cmath>
 #include <map>
@@ -436,6 +437,20 @@ TEST_CASE("the report says how each session ran: refresh, dropped frames, resume
   CHECK(q.focusLosses == 1);
   CHECK(q.escapes == 1);
   CHECK(q.earlyInputs == 3);
+
+  // `apparatus sessions` counts the same while a study runs.
+  auto listed = test::runApparatus({"sessions", study.db, "--json"});
+  REQUIRE(listed.exitCode == 0);
+  const nlohmann::json timing = nlohmann::json::parse(listed.out)["sessions"][0]["timing"];
+  CHECK(timing["runs"] == 2);
+  CHECK(timing["dropped_frames"] == 3);
+  CHECK(timing["trials_with_dropped_frames"] == 2);
+  CHECK(timing["refresh_hz"].get<double>() == Approx(59.95));
+  CHECK(timing["early_inputs"] == 3);
+  CHECK(timing["escapes"] == 1);
+  CHECK(timing["display"] == "window 1920x1080; 60.020 Hz measured");
+  auto listedTable = test::runApparatus({"sessions", study.db});
+  CHECK(listedTable.out.find("3 in 2 trials") != std::string::npos);
 
   const std::string out = study.dir / "report";
   auto r = test::runApparatus({"analyze", study.db, "-o", out, "--bootstrap", "20", "--no-figures"});

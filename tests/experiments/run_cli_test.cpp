@@ -78,6 +78,10 @@ TEST_CASE("apparatus run with simulated participants, then apparatus sessions",
   CHECK(j["sessions"][0]["status"] == "completed");
   CHECK(j["sessions"][0]["trials_done"] == 12);
   CHECK(j["sessions"][0]["counterbalance"] == 1);
+  // A simulated observer is shown nothing: no flips, no measured refresh.
+  CHECK(j["sessions"][0]["timing"]["runs"] == 1);
+  CHECK(j["sessions"][0]["timing"]["flips"] == 0);
+  CHECK(j["sessions"][0]["timing"]["refresh_hz"].is_null());
   CHECK(j["schema_version"] == experiments::kSchemaVersion);
 
   // Running the same participants again is refused: they have completed the protocol.
