@@ -58,6 +58,17 @@ void describeEnd(const experiments::PreparedSession& s, const experiments::RunRe
   else
     fmt::print("{}: session complete, {} of {} trials committed ({} in this run)\n",
                s.record.participant, result.trialsDone, result.trialsTotal, result.trialsRun);
+  // Shown on a display (a simulated observer flips nothing): say at once whether the stimuli
+  // were shown as intended, so the experimenter need not wait for the analysis.
+  if (result.flips > 0) {
+    if (result.droppedFrames == 0)
+      fmt::print("{}: no frame dropped in this run ({} stimulus frames shown)\n",
+                 s.record.participant, result.flips);
+    else
+      fmt::print("{}: {} frame{} dropped in {} of this run's {} trials; see apparatus sessions\n",
+                 s.record.participant, result.droppedFrames, result.droppedFrames == 1 ? "" : "s",
+                 result.trialsWithDrops, result.trialsRun);
+  }
   std::fflush(stdout);
 }
 

@@ -235,6 +235,16 @@ RunResult runSession(PreparedSession& session, const protocols::Protocol& protoc
     result.outcome = SessionOutcome::Aborted;
     return result;
   };
+  // A trial's responses, flips and events in one transaction; only then does it count.
+  auto commit = [&](const PlannedTrial& t, const TrialResult& r, int i) {
+    store.commitTrial(id, t, r);
+    ++result.trialsRun;
+    result.trialsDone = i + 1;
+    result.flips += r.flipSummary.flips;
+    result.droppedFrames += r.flipSummary.droppedFrames;
+    result.trialsWithDrops += r.flipSummary.droppedFrames > 0;
+    if (hooks.onCommitted) hooks.onCommitted(t, i + 1);
+  };
 
   SessionView sv;
   sv.protocolName = protocol.name;
@@ -315,19 +325,13 @@ RunResult runSession(PreparedSession& session, const protocols::Protocol& protoc
       // A choice made before the abort (Escape during 2AFC feedback) was given: it is a
       // response like any other and is kept.
       if (r.choice) {
-        store.commitTrial(id, t, r);
-        ++result.trialsRun;
-        result.trialsDone = i + 1;
-        if (hooks.onCommitted) hooks.onCommitted(t, i + 1);
+        commit(t, r, i);
       } else {
         forwardEvents(store, id, i, r.events);
       }
       return abort(i);
     }
-    store.commitTrial(id, t, r);
-    ++result.trialsRun;
-    result.trialsDone = i + 1;
-    if (hooks.onCommitted) hooks.onCommitted(t, i + 1);
+    commit(t, r, i);
   }
 
   store.setStatus(id, SessionStatus::Completed);

@@ -77,6 +77,11 @@ struct RunResult {
   int trialsRun = 0;   // trials committed by this run
   int trialsDone = 0;  // trials committed in the session so far
   int trialsTotal = 0;
+  // Over the trials this run committed: stimulus frames flipped, and refreshes on which the
+  // intended frame was not shown (0 and 0 for a simulated observer, who is shown nothing).
+  int flips = 0;
+  int droppedFrames = 0;
+  int trialsWithDrops = 0;
 };
 
 struct RunHooks {

@@ -93,6 +93,8 @@ class ScriptedPresenter : public Presenter {
                            r.onsetNs + 1, r.onsetNs + 2, 1});
     r.responseNs = steadyNowNs();
     r.rtMs = double(r.responseNs - r.onsetNs) / 1e6;
+    // Ten stimulus frames a trial; trial 3 dropped two.
+    r.flipSummary = {10, view.index == 3 ? 2 : 0, 60, 16.7, view.index == 3 ? 40.0 : 0.2};
     return r;
   }
 
@@ -131,6 +133,9 @@ TEST_CASE("a session stores its plan first and commits each trial before the nex
   CHECK(r.outcome == SessionOutcome::Completed);
   CHECK(r.trialsDone == 14);
   CHECK(acknowledged == 14);
+  CHECK(r.flips == 140);
+  CHECK(r.droppedFrames == 2);
+  CHECK(r.trialsWithDrops == 1);
   for (std::size_t i = 0; i < presenter.m_storedPlanSizes.size(); ++i) {
     CHECK(presenter.m_storedPlanSizes[i] == 14);      // the whole plan was stored before trial 0
     CHECK(presenter.m_committedBefore[i] == int(i));  // and trial i-1 had committed
