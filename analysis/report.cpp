@@ -31,6 +31,7 @@ std::string interval(const Interval& ci, int digits = 2) {
 }
 
 std::string percent(double v) { return std::isfinite(v) ? fmt::format("{:.1f} %", 100 * v) : "n/a"; }
+std::string rtText(double ms) { return std::isfinite(ms) ? fmt::format("{:.0f} ms", ms) : "n/a"; }
 
 // How a correlate is named in tables (plain) and in figures (PLplot text escapes).
 struct CorrelateName {
@@ -187,9 +188,12 @@ void choiceTables(const ChoiceResults& c, TableWriter& tables) {
   std::vector<std::vector<std::string>> rows;
   for (const auto& p : c.percentCorrect)
     rows.push_back({p.participant, p.condition, csvNumber(p.level), fmt::format("{}", p.trials),
-                    fmt::format("{}", p.correct), csvNumber(p.proportion), csvNumber(p.ci.low), csvNumber(p.ci.high)});
+                    fmt::format("{}", p.correct), csvNumber(p.proportion), csvNumber(p.ci.low), csvNumber(p.ci.high),
+                    csvNumber(p.medianRtMs)});
   tables.write("percent_correct.csv",
-               {"participant", "condition", "level", "trials", "correct", "proportion", "ci_low", "ci_high"}, rows);
+               {"participant", "condition", "level", "trials", "correct", "proportion", "ci_low", "ci_high",
+                "median_rt_ms"},
+               rows);
   rows.clear();
   for (const auto& r : c.fits) {
     const auto& f = r.fit;
@@ -446,18 +450,18 @@ void choiceSections(const StudyAnalysis& a, const ChoiceResults& c, ReportDocume
   rows.clear();
   for (const auto* p : conditions)
     rows.push_back({p->condition, num(p->level, 3), fmt::format("{}", p->trials), percent(p->proportion),
-                    fmt::format("[{}, {}]", percent(p->ci.low), percent(p->ci.high))});
+                    fmt::format("[{}, {}]", percent(p->ci.low), percent(p->ci.high)), rtText(p->medianRtMs)});
   if (!rows.empty()) {
     doc.paragraph("Per condition (all participants):");
-    doc.table({"condition", levelName, "choices", "correct", "interval"}, rows);
+    doc.table({"condition", levelName, "choices", "correct", "interval", "median RT"}, rows);
   }
   doc.paragraph("Per participant (all conditions):");
   rows.clear();
   for (const auto& p : c.percentCorrect)
     if (p.participant != kAllParticipants && p.condition.empty())
       rows.push_back({p.participant, fmt::format("{}", p.trials), percent(p.proportion),
-                      fmt::format("[{}, {}]", percent(p.ci.low), percent(p.ci.high))});
-  doc.table({"participant", "choices", "correct", "interval"}, rows);
+                      fmt::format("[{}, {}]", percent(p.ci.low), percent(p.ci.high)), rtText(p.medianRtMs)});
+  doc.table({"participant", "choices", "correct", "interval", "median RT"}, rows);
   rows.clear();
   for (const auto& r : c.fits) {
     if (r.participant != kAllParticipants) continue;

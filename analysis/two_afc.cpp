@@ -2,6 +2,7 @@
 
 #include "analysis/binomial.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 
@@ -12,6 +13,7 @@ std::vector<PercentCorrect> percentCorrect(const std::vector<ChoiceRow>& choices
     int trials = 0, correct = 0;
     double levelSum = 0;
     int levelCount = 0;
+    std::vector<double> rts;
   };
   std::vector<std::pair<std::string, std::string>> order;
   std::map<std::pair<std::string, std::string>, Acc> acc;
@@ -25,6 +27,7 @@ std::vector<PercentCorrect> percentCorrect(const std::vector<ChoiceRow>& choices
       it->second.levelSum += row.level;
       it->second.levelCount += 1;
     }
+    if (std::isfinite(row.rtMs)) it->second.rts.push_back(row.rtMs);
   };
   // A row counts in its condition and in its participant's total ("" condition): once when it
   // has no condition of its own.
@@ -40,8 +43,13 @@ std::vector<PercentCorrect> percentCorrect(const std::vector<ChoiceRow>& choices
   }
   std::vector<PercentCorrect> out;
   for (const auto& key : order) {
-    const Acc& a = acc.at(key);
+    Acc& a = acc.at(key);
     PercentCorrect pc;
+    if (!a.rts.empty()) {
+      std::sort(a.rts.begin(), a.rts.end());
+      const std::size_t n = a.rts.size();
+      pc.medianRtMs = n % 2 ? a.rts[n / 2] : 0.5 * (a.rts[n / 2 - 1] + a.rts[n / 2]);
+    }
     pc.participant = key.first;
     pc.condition = key.second;
     pc.level = !key.second.empty() && a.levelCount > 0 ? a.levelSum / a.levelCount : kNaN;

@@ -1,7 +1,9 @@
 // Two-alternative forced choice: percent correct per condition and participant with Wilson
 // intervals (binomial.hpp), and the points a psychometric fit reads (psychometric.hpp).
 //
-// Only choices with a defined correct answer (ChoiceRow::correct >= 0) count. Rows are grouped
+// Only choices with a defined correct answer (ChoiceRow::correct >= 0) count. Response times
+// are summarised by their median, which a few slow answers (a participant looking away) do
+// not move far. Rows are grouped
 // by participant and condition; the participant "all" pools everyone. A condition's level is
 // the mean of its rows' levels (they are equal when the condition is one level of the
 // condition variable).
@@ -25,6 +27,7 @@ struct PercentCorrect {
   int correct = 0;
   double proportion = kNaN;
   Interval ci{kNaN, kNaN};
+  double medianRtMs = kNaN;  // the median response time of these choices (those with one)
 };
 
 // Per participant and condition, per participant over all conditions, and the same pooled

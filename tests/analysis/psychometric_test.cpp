@@ -139,6 +139,7 @@ TEST_CASE("percent correct counts each choice once per group, with Wilson interv
     c.condition = i % 2 ? "hard" : "";  // half without a condition label
     c.level = i % 2 ? 0.1 : 0.5;
     c.correct = i % 4 == 3 ? 0 : 1;
+    c.rtMs = i == 0 ? kNaN : 400 + 10 * i;  // the first choice has no response time
     rows.push_back(c);
   }
   ChoiceRow noAnswer;
@@ -161,8 +162,14 @@ TEST_CASE("percent correct counts each choice once per group, with Wilson interv
   CHECK(hard->trials == 10);
   CHECK(hard->correct == 5);
   CHECK(hard->level == Approx(0.1));
+  // Medians over the choices with a response time: "hard" holds i = 1, 3, ..., 19 (410 to 590
+  // ms, median 500), A holds i = 1..9 (410 to 490, median 450), everyone i = 1..19 (500).
+  CHECK(hard->medianRtMs == Approx(500));
+  CHECK(all->medianRtMs == Approx(500));
   REQUIRE(find("A", ""));
   CHECK(find("A", "")->trials == 10);
+  CHECK(find("A", "")->medianRtMs == Approx(450));
+  CHECK(find("B", "")->medianRtMs == Approx(545));  // i = 10..19: (540 + 550) / 2
   auto points = psychometricPoints(rows, kAllParticipants);
   REQUIRE(points.size() == 2);
   CHECK(points[0].level == Approx(0.1));
