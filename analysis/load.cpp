@@ -1,6 +1,7 @@
 #include "analysis/load.hpp"
 
 #include "analysis/csv.hpp"
+#include "analysis/stats.hpp"
 #include "core/error.hpp"
 #include "protocols/stimulus_spec.hpp"
 #include "stimuli/manifest.hpp"
@@ -222,8 +223,7 @@ SessionQuality summariseSession(const experiments::SessionRecord& session,
   }
   if (!refresh.empty()) {
     std::sort(refresh.begin(), refresh.end());
-    const std::size_t n = refresh.size();
-    q.refreshHz = n % 2 ? refresh[n / 2] : 0.5 * (refresh[n / 2 - 1] + refresh[n / 2]);
+    q.refreshHz = quantileSorted(refresh, 0.5);
   }
   for (const auto& e : events) {
     if (e.kind == "start" || e.kind == "resume") ++q.runs;

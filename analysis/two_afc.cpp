@@ -1,6 +1,7 @@
 #include "analysis/two_afc.hpp"
 
 #include "analysis/binomial.hpp"
+#include "analysis/stats.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -45,11 +46,8 @@ std::vector<PercentCorrect> percentCorrect(const std::vector<ChoiceRow>& choices
   for (const auto& key : order) {
     Acc& a = acc.at(key);
     PercentCorrect pc;
-    if (!a.rts.empty()) {
-      std::sort(a.rts.begin(), a.rts.end());
-      const std::size_t n = a.rts.size();
-      pc.medianRtMs = n % 2 ? a.rts[n / 2] : 0.5 * (a.rts[n / 2 - 1] + a.rts[n / 2]);
-    }
+    std::sort(a.rts.begin(), a.rts.end());
+    pc.medianRtMs = quantileSorted(a.rts, 0.5);  // NaN when none has a response time
     pc.participant = key.first;
     pc.condition = key.second;
     pc.level = !key.second.empty() && a.levelCount > 0 ? a.levelSum / a.levelCount : kNaN;
