@@ -114,16 +114,22 @@ bool Ui::refuse(const InputEvent& e, std::int64_t acceptFromNs) {
     case InputType::KeyDown:
       if (e.key == key::kEscape) return false;
       if (e.timeNs >= acceptFromNs) {
-        m_refusedKeys.erase(e.key);
+        m_keyPressNs[e.key] = e.timeNs;
         return false;
       }
-      m_refusedKeys.insert(e.key);
+      m_keyPressNs[e.key] = kAcceptNone;  // refused: its repeats are refused too
       m_refusedEvents.push_back(e);
       return true;
-    case InputType::KeyRepeat:
-      return e.key != key::kEscape && (m_refusedKeys.count(e.key) || e.timeNs < acceptFromNs);
+    case InputType::KeyRepeat: {
+      // A repeat acts only for a press made since the screen was shown: a key held from the
+      // screen before (Right held while Enter ended the last trial) does not step this one.
+      if (e.key == key::kEscape || acceptFromNs == kAcceptAll) return false;
+      const auto it = m_keyPressNs.find(e.key);
+      return it == m_keyPressNs.end() || it->second == kAcceptNone || it->second < acceptFromNs ||
+             e.timeNs < acceptFromNs;
+    }
     case InputType::KeyUp:
-      m_refusedKeys.erase(e.key);
+      m_keyPressNs.erase(e.key);
       return false;  // applied: nothing acts on a release alone
     case InputType::MouseDown:
     case InputType::MouseUp: {
@@ -140,7 +146,7 @@ bool Ui::refuse(const InputEvent& e, std::int64_t acceptFromNs) {
     }
     case InputType::FocusLost:
       // Keys held when the window loses focus never report their release.
-      m_refusedKeys.clear();
+      m_keyPressNs.clear();
       m_refusedButtons = 0;
       return false;
     default:

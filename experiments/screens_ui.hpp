@@ -21,7 +21,7 @@
 #include <deque>
 #include <filesystem>
 #include <limits>
-#include <set>
+#include <map>
 #include <vector>
 
 namespace apparatus::experiments {
@@ -61,7 +61,8 @@ class Ui {
   //
   // Presses stamped before acceptFromNs do not act: a key press or repeat and a mouse press
   // are refused (kept in refusedEvents(), not applied), and so are the repeats and the
-  // release of a key or button whose press was refused, until it is released. Escape and the
+  // release of a key or button whose press was refused, until it is released, and the repeats
+  // of a key pressed before acceptFromNs and still held. Escape and the
   // window's close request always act, so the Escape dialog can open at any moment; releases,
   // motion, scrolling and focus changes are applied as always. The presenter passes the first
   // flip of the screen now accepting input (docs/display.md, "Input before a screen is shown").
@@ -103,7 +104,7 @@ class Ui {
   std::deque<InputEvent> m_pending;
   std::vector<InputEvent> m_frameEvents;
   std::vector<InputEvent> m_refusedEvents;
-  std::set<int> m_refusedKeys;    // keys held since a refused press
+  std::map<int, std::int64_t> m_keyPressNs;  // held keys: their press's time, kAcceptNone if refused
   unsigned m_refusedButtons = 0;  // mouse buttons likewise, one bit each
   std::int64_t m_lastReleaseNs = 0;
   std::int64_t m_lastPressNs = 0;

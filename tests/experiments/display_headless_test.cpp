@@ -457,6 +457,66 @@ TEST_CASE("a rating screen takes no press made before its scales were shown",
     CHECK(early[k] == "mouse click before the rating screen accepted input");
 }
 
+TEST_CASE("a key held from one trial into the next does not step the next trial's slider",
+          "[display][headless]") {
+  test::TempDir dir("display-rating-held");
+  test::DisplayRobot first(dir / "layout.json"), second(dir / "layout.json");
+  first.waitFor("rating", 0)
+      .click("scale:glossy", 0.5)
+      .click("scale:hazy", 0.5)
+      .click("scale:coated", 0.5);
+  second.waitFor("rating", 1)
+      .idle(3)
+      .click("scale:glossy", 0.3)
+      .click("scale:hazy", 0.3)
+      .click("scale:coated", 0.3)
+      .click("next");
+  // Trial 0: the robot moves every slider, then Right goes down (and steps a slider, as it
+  // should) and stays down while Enter ends the trial. Right then repeats at every read, into
+  // trial 1, and is released three reads after trial 1 accepts input.
+  int phase = 0, accepted = 0;
+  WindowPresenterOptions options = headlessOptions(dir, first, 800, 600);
+  options.headless.input = [&, firstSource = first.source(), secondSource = second.source()](
+                               std::int64_t now, std::int64_t frames) mutable {
+    InputEvent repeat = InputEvent::keyDown(key::kRight);
+    repeat.type = InputType::KeyRepeat;
+    switch (phase) {
+      case 0:
+        if (!first.finished()) return firstSource(now, frames);
+        phase = 1;
+        return std::vector<InputEvent>{InputEvent::keyDown(key::kRight)};
+      case 1:
+        phase = 2;
+        return std::vector<InputEvent>{repeat, InputEvent::keyDown(key::kEnter),
+                                       InputEvent::keyUp(key::kEnter)};
+      case 2: {
+        const nlohmann::json l = readLayout(dir / "layout.json");
+        if (!l.is_null() && l["trial"] == 1 && l["accepts_input"] == true && ++accepted == 3) {
+          phase = 3;
+          return std::vector<InputEvent>{repeat, InputEvent::keyUp(key::kRight)};
+        }
+        return std::vector<InputEvent>{repeat};
+      }
+      default:
+        return secondSource(now, frames);
+    }
+  };
+  auto presenter = makeWindowPresenter(options);
+  TrialResult a = presenter->present(ratingTrial(0, makeStimulus("blob-a", 64, 1, 0)));
+  REQUIRE(a.ratings.size() == 3);
+  // The click, then Right and its first repeat on the focused "coated": a repeat of a press
+  // made on the screen it acts on.
+  CHECK(a.ratings[2].changes == 3);
+  TrialResult b = presenter->present(ratingTrial(1, makeStimulus("blob-b", 64, 1, 0)));
+  REQUIRE_FALSE(b.aborted);
+  CHECK(second.finished());
+  REQUIRE(b.ratings.size() == 3);
+  for (const auto& r : b.ratings) {
+    CHECK(r.value == Approx(0.3).margin(0.01));
+    CHECK(r.changes == 1);  // the robot's click only: no repeat of the held Right
+  }
+}
+
 TEST_CASE("a key pressed before a text screen is shown does not dismiss it",
           "[display][headless]") {
   test::TempDir dir("display-text-early");
