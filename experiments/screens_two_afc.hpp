@@ -35,7 +35,6 @@ class TwoAfcScreen {
   // Where stimulus `position` is drawn (sequential: both in the centre).
   PixelRect stimulusRect(int position) const { return m_rects[std::size_t(position)]; }
   float stimulusScale() const { return m_stimulusScale; }
-  int keyCode(int position) const { return m_keys[std::size_t(position)]; }
 
   struct Choice {
     int position = -1;
