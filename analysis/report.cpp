@@ -491,19 +491,38 @@ void choiceSections(const StudyAnalysis& a, const ChoiceResults& c, ReportDocume
     doc.figure(it->second, "The same for each participant.");
 }
 
+// What the sessions add up to, for the section below and the headline.
+struct SessionTotals {
+  int trials = 0;           // answered
+  int measured = 0;         // sessions shown on a display (flips measured)
+  int measuredTrials = 0;   // their trials
+  int trialsWithDrops = 0;
+  int droppedFrames = 0;
+  int earlyInputs = 0;
+};
+
+SessionTotals sessionTotals(const std::vector<SessionQuality>& sessions) {
+  SessionTotals t;
+  for (const SessionQuality& q : sessions) {
+    t.trials += q.trialsDone;
+    t.trialsWithDrops += q.trialsWithDrops;
+    t.droppedFrames += q.droppedFrames;
+    t.earlyInputs += q.earlyInputs;
+    if (q.refreshHz > 0) {
+      ++t.measured;
+      t.measuredTrials += q.trialsDone;
+    }
+  }
+  return t;
+}
+
 // The sessions and how they ran: trials answered, the measured refresh, dropped frames, the
 // worst late flip, time-outs, focus losses, Escapes and early presses, in a table (and
 // sessions.csv), then each display as the session recorded it.
 void sessionSection(const TidyData& data, ReportDocument& doc, TableWriter& tables) {
   if (data.sessionQuality.empty()) return;
   std::vector<std::vector<std::string>> csv, rows;
-  int trials = 0, withDrops = 0, dropped = 0, measured = 0, measuredTrials = 0;
   for (const SessionQuality& q : data.sessionQuality) {
-    trials += q.trialsDone;
-    withDrops += q.trialsWithDrops;
-    dropped += q.droppedFrames;
-    measured += q.refreshHz > 0;
-    if (q.refreshHz > 0) measuredTrials += q.trialsDone;
     csv.push_back({q.participant, fmt::format("{}", q.sessionNumber), q.status, q.observer, q.displayName,
                    fmt::format("{}", q.trialsDone), fmt::format("{}", q.trialsTotal), fmt::format("{}", q.runs),
                    q.refreshHz > 0 ? csvNumber(q.refreshHz) : kMissing, fmt::format("{}", q.flips),
@@ -524,13 +543,14 @@ void sessionSection(const TidyData& data, ReportDocument& doc, TableWriter& tabl
                 "timed_out", "focus_lost", "escapes", "early_inputs", "late_onsets", "display"},
                csv);
   doc.heading("Sessions and timing");
-  std::string summary = fmt::format("{} sessions, {} trials answered.", data.sessionQuality.size(), trials);
-  if (measured > 0)
+  const SessionTotals t = sessionTotals(data.sessionQuality);
+  std::string summary = fmt::format("{} sessions, {} trials answered.", data.sessionQuality.size(), t.trials);
+  if (t.measured > 0)
     summary += fmt::format(" Frames were dropped in {} of the {} trials shown on a display ({} frames in all).",
-                           withDrops, measuredTrials, dropped);
-  if (measured < int(data.sessionQuality.size()))
+                           t.trialsWithDrops, t.measuredTrials, t.droppedFrames);
+  if (t.measured < int(data.sessionQuality.size()))
     summary += fmt::format(" {} sessions have no measured flips (simulated observers show nothing).",
-                           int(data.sessionQuality.size()) - measured);
+                           int(data.sessionQuality.size()) - t.measured);
   doc.paragraph(summary +
                 " Runs: the start and each resume. Late: the worst flip, measured minus intended. Early input: "
                 "presses made before their screen accepted input, which did not act (docs/display.md).");
@@ -649,15 +669,10 @@ std::string headline(const StudyAnalysis& a) {
                          num(f->lapse));
   }
   if (!a.data.sessionQuality.empty()) {
-    int trials = 0, withDrops = 0, measured = 0, early = 0;
-    for (const SessionQuality& q : a.data.sessionQuality) {
-      trials += q.trialsDone;
-      withDrops += q.trialsWithDrops;
-      measured += q.refreshHz > 0;
-      early += q.earlyInputs;
-    }
-    out += fmt::format("  sessions: {}, {} trials answered", a.data.sessionQuality.size(), trials);
-    if (measured > 0) out += fmt::format("; trials with dropped frames: {}; early presses: {}", withDrops, early);
+    const SessionTotals t = sessionTotals(a.data.sessionQuality);
+    out += fmt::format("  sessions: {}, {} trials answered", a.data.sessionQuality.size(), t.trials);
+    if (t.measured > 0)
+      out += fmt::format("; trials with dropped frames: {}; early presses: {}", t.trialsWithDrops, t.earlyInputs);
     out += "\n";
   }
   for (const auto& n : a.notes) out += "  note: " + n + "\n";
