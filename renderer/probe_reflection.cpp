@@ -10,6 +10,9 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -56,6 +59,31 @@ double expCut(double x) {
   const auto bits = std::uint64_t(1023 - std::int64_t(k)) << 52;  // 2^−k, k <= 37
   return p * std::bit_cast<double>(bits);
 }
+
+#if defined(__SSE2__)
+// expCut in both lanes, bit for bit (0 <= x <= kCut), in SSE2's double operations, which round
+// as the scalar ones do. The scalar floor becomes the magic-number rounding of x log2 e (exact
+// below 2^51), stepped down where it rounded up; 2^−k comes from the low bits of k + 2^52,
+// which hold k.
+inline __m128d expCut2(__m128d x) {
+  const __m128d big = _mm_set1_pd(0x1p52);
+  const __m128d y = _mm_mul_pd(x, _mm_set1_pd(1.4426950408889634));
+  __m128d k = _mm_sub_pd(_mm_add_pd(y, big), big);
+  k = _mm_sub_pd(k, _mm_and_pd(_mm_cmpgt_pd(k, y), _mm_set1_pd(1.0)));
+  const __m128d f = _mm_mul_pd(_mm_sub_pd(y, k), _mm_set1_pd(-0.6931471805599453));
+  __m128d p = _mm_set1_pd(1.0 / 5040);
+  for (double c : {1.0 / 720, 1.0 / 120, 1.0 / 24, 1.0 / 6, 0.5, 1.0, 1.0})
+    p = _mm_add_pd(_mm_mul_pd(p, f), _mm_set1_pd(c));
+  const __m128i bits = _mm_sub_epi64(_mm_set1_epi64x(std::int64_t(1023) << 52),
+                                     _mm_slli_epi64(_mm_castpd_si128(_mm_add_pd(k, big)), 52));
+  return _mm_mul_pd(p, _mm_castsi128_pd(bits));
+}
+
+// a where mask, else b.
+inline __m128d select(__m128d mask, __m128d a, __m128d b) {
+  return _mm_or_pd(_mm_and_pd(mask, a), _mm_andnot_pd(mask, b));
+}
+#endif
 
 }  // namespace
 
@@ -138,6 +166,14 @@ ProbeReflection::ProbeReflection(const EnvironmentLight& env, const Vec3& wo,
       double z = std::max(0.0, 1 - std::abs(p) - std::abs(q));
       m_normals[std::size_t(j) * r + i] = normalize(m_s * p + m_t * q + m_wo * z);
     }
+  // What lobeValues computes from the node and the view alone, for the integrand.
+  m_nodeCosView.resize(m_normals.size());
+  m_nodeViewFactor.resize(m_normals.size());
+  for (std::size_t j = 0; j < m_normals.size(); ++j) {
+    const double co = dot(m_normals[j], m_wo);
+    m_nodeCosView[j] = co;
+    m_nodeViewFactor[j] = co > 0 ? 1 / (4 * core::kPi * std::sqrt(co)) : 0.0;
+  }
 
   // The cells' level of each lobe depends only on the probe's size, so it is known (and part
   // of the cache key) before any cell is built.
@@ -488,7 +524,7 @@ bool ProbeReflection::cornersFacing(const Vec3& n, Corners& out) const {
   if (dot(n, m_wo) < kMinCosView) return false;
   out = corners(n);
   for (int k = 0; k < 4; ++k)
-    if (dot(m_normals[std::size_t(out.node[k])], m_wo) < kMinCosView) return false;
+    if (m_nodeCosView[std::size_t(out.node[k])] < kMinCosView) return false;
   return true;
 }
 
@@ -507,8 +543,67 @@ bool ProbeReflection::integrand(const Corners& c, const Vec3& omega, Rgb* out) c
   const Vec3 h = hs / len;
   const double cd = std::max(0.0, dot(h, omega));
   double sum[kMaxLobes] = {};
-  double values[kMaxLobes];
   bool any = false;
+#if defined(__SSE2__)
+  // lobeValues at the four nodes, two nodes at a time, in the same operations: the sums are
+  // those of the scalar loop below (a node it skips adds +0 here).
+  const bool original = m_lobes.variant == materials::WardVariant::Original;
+  const __m128d zero = _mm_setzero_pd();
+  __m128d terms[2][kMaxLobes];
+  for (int pair = 0; pair < 2; ++pair) {
+    const auto a = std::size_t(c.node[2 * pair]), b = std::size_t(c.node[2 * pair + 1]);
+    const Vec3 &na = m_normals[a], &nb = m_normals[b];
+    const __m128d nx = _mm_set_pd(nb.x, na.x), ny = _mm_set_pd(nb.y, na.y),
+                  nz = _mm_set_pd(nb.z, na.z);
+    const __m128d co = _mm_set_pd(m_nodeCosView[b], m_nodeCosView[a]);
+    const __m128d weight = _mm_set_pd(c.weight[2 * pair + 1], c.weight[2 * pair]);
+    auto dot2 = [&](const Vec3& v) {
+      return _mm_add_pd(_mm_add_pd(_mm_mul_pd(nx, _mm_set1_pd(v.x)), _mm_mul_pd(ny, _mm_set1_pd(v.y))),
+                        _mm_mul_pd(nz, _mm_set1_pd(v.z)));
+    };
+    const __m128d ci = dot2(omega), ch = dot2(h);
+    const __m128d ch2 = _mm_mul_pd(ch, ch);
+    const __m128d tan2 = _mm_div_pd(_mm_max_pd(_mm_sub_pd(_mm_set1_pd(1.0), ch2), zero), ch2);
+    __m128d valid = _mm_and_pd(_mm_and_pd(_mm_cmpgt_pd(co, zero), _mm_cmpgt_pd(ci, zero)),
+                               _mm_cmpgt_pd(ch, zero));
+    valid = _mm_and_pd(valid, _mm_cmplt_pd(_mm_mul_pd(tan2, _mm_set1_pd(m_inv2Min)),
+                                           _mm_set1_pd(kCut)));
+    valid = _mm_and_pd(valid, _mm_cmpneq_pd(weight, zero));
+    if (_mm_movemask_pd(valid) == 0) {  // both beyond every lobe's cut, or not facing
+      for (int l = 0; l < m_lobeCount; ++l) terms[pair][l] = zero;
+      continue;
+    }
+    any = true;
+    __m128d factor;
+    if (original) {
+      const __m128d viewFactor = _mm_set_pd(m_nodeViewFactor[b], m_nodeViewFactor[a]);
+      factor = _mm_mul_pd(_mm_sqrt_pd(select(valid, ci, zero)), viewFactor);
+    } else {
+      const __m128d d = _mm_mul_pd(_mm_mul_pd(_mm_set1_pd(4 * core::kPi * cd * cd), ch2), ch2);
+      factor = _mm_div_pd(ci, select(valid, d, _mm_set1_pd(1.0)));
+    }
+    for (int l = 0; l < m_lobeCount; ++l) {
+      const __m128d inv2 = _mm_set1_pd(m_inv2[l]);
+      const __m128d x = _mm_mul_pd(tan2, inv2);
+      const __m128d lit = _mm_and_pd(valid, _mm_cmplt_pd(x, _mm_set1_pd(kCut)));
+      if (_mm_movemask_pd(lit) == 0) {
+        terms[pair][l] = zero;
+        continue;
+      }
+      const __m128d e = expCut2(select(lit, x, zero));
+      const __m128d value = _mm_mul_pd(_mm_mul_pd(inv2, e), factor);
+      terms[pair][l] = select(lit, _mm_mul_pd(weight, value), zero);
+    }
+  }
+  if (!any) return false;
+  for (int l = 0; l < m_lobeCount; ++l) {
+    double t[4];
+    _mm_storeu_pd(t, terms[0][l]);
+    _mm_storeu_pd(t + 2, terms[1][l]);
+    sum[l] = ((t[0] + t[1]) + t[2]) + t[3];
+  }
+#else
+  double values[kMaxLobes];
   for (int k = 0; k < 4; ++k) {
     if (c.weight[k] == 0) continue;
     if (!lobeValues(m_normals[std::size_t(c.node[k])], omega, h, cd, values)) continue;
@@ -516,6 +611,7 @@ bool ProbeReflection::integrand(const Corners& c, const Vec3& omega, Rgb* out) c
     for (int l = 0; l < m_lobeCount; ++l) sum[l] += c.weight[k] * values[l];
   }
   if (!any) return false;
+#endif
   const Rgb f = fresnel(cd);
   for (int l = 0; l < m_lobeCount; ++l) out[l] = f * sum[l];
   return true;

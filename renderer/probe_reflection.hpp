@@ -68,6 +68,8 @@ class ProbeReflection {
   };
   bool cornersFacing(const Vec3& n, Corners& out) const;
 
+  // Node j's normal n_j (unit, map frame).
+  const Vec3& nodeNormal(int node) const { return m_normals[std::size_t(node)]; }
   // T_l(n_j) for unit reflectance, for the lobe of roughness tableAlpha(l).
   const Rgb& table(int lobe, int node) const {
     return (*m_tables[std::size_t(lobe)])[std::size_t(node)];
@@ -86,7 +88,9 @@ class ProbeReflection {
   // Σ_j w_j T_l(n_j) of every lobe: the integral of c_l(n; ·).
   void expectation(const Corners& c, Rgb* out) const;
   // c_l(n; ω)/L(ω) of every lobe (ω unit, map frame); false where every lobe is zero (out is
-  // then left as it was).
+  // then left as it was). It is Σ_j w_j lobeValues(n_j, …) times fresnel(ĥ·ω), bit for bit,
+  // with the four nodes evaluated side by side in SIMD registers where the machine has them.
+  // The renderer calls it twice per camera sample that hits the object.
   bool integrand(const Corners& c, const Vec3& omega, Rgb* out) const;
 
   // ρ_l(wo, ω; n)(n·ω)⁺ of every lobe for unit reflectance, as the table integrates it (cut as
@@ -135,6 +139,7 @@ class ProbeReflection {
   double m_inv2[kMaxLobes] = {};
   double m_inv2Min = 0;  // the widest lobe's
   std::vector<Vec3> m_normals;
+  std::vector<double> m_nodeCosView, m_nodeViewFactor;  // n_j·wo and 1/(4π√(n_j·wo))
   std::vector<std::shared_ptr<const std::vector<Rgb>>> m_tables;  // per lobe, per node
   std::vector<Rgb> m_fresnel;
   std::vector<Level> m_levels;  // the probe's cells, level 0 finest

@@ -178,6 +178,63 @@ TEST_CASE("the control variate's integrand integrates to the table's interpolati
   }
 }
 
+TEST_CASE("the integrand gives the nodes' lobe values summed in order to the bit",
+          "[renderer][probe-table]") {
+  // integrand() evaluates its four nodes side by side; it must give exactly what the scalar
+  // lobeValues() gives, node after node, for both forms of the lobe, inside the lobes, in
+  // their tails, beyond their cut and below the nodes' horizons.
+  const EnvironmentLight env = smallVenice();
+  for (auto variant : {materials::WardVariant::Original, materials::WardVariant::Balanced}) {
+    materials::WardLobes lobes = wideLobes({0.0396, 0.1417, 0.06});
+    lobes.variant = variant;
+    const Vec3 wo = normalize(Vec3{0.2, -0.1, 1});
+    ProbeReflection table(env, wo, lobes);
+    core::Pcg32 rng(11);
+    int compared = 0, lit = 0;
+    for (int trial = 0; trial < 20000; ++trial) {
+      const Vec3 n = normalize(wo * 0.6 + Vec3{rng.nextDouble() - 0.5, rng.nextDouble() - 0.5,
+                                              rng.nextDouble() - 0.5});
+      ProbeReflection::Corners c;
+      if (!table.cornersFacing(n, c)) continue;
+      // Half the directions near the mirror direction (inside the lobes), half anywhere.
+      const Vec3 mirror = n * (2 * dot(n, wo)) - wo;
+      const double spread = trial % 2 ? 0.15 : 2.0;
+      const Vec3 omega = normalize(mirror + Vec3{rng.nextDouble() - 0.5, rng.nextDouble() - 0.5,
+                                                 rng.nextDouble() - 0.5} *
+                                                spread);
+      const Vec3 hs = table.viewDirection() + omega;  // the table's wo, normalised again
+      const Vec3 h = hs / length(hs);
+      const double cd = std::max(0.0, dot(h, omega));
+      double sum[3] = {0, 0, 0};
+      bool any = false;
+      for (int k = 0; k < 4; ++k) {
+        double values[3];
+        if (c.weight[k] == 0 || !table.lobeValues(table.nodeNormal(c.node[k]), omega, h, cd, values))
+          continue;
+        any = true;
+        for (int l = 0; l < 3; ++l) sum[l] += c.weight[k] * values[l];
+      }
+      Rgb out[ProbeReflection::kMaxLobes];
+      const bool got = table.integrand(c, omega, out);
+      REQUIRE(got == any);
+      ++compared;
+      if (!got) continue;
+      ++lit;
+      const Rgb f = table.fresnel(cd);
+      for (int l = 0; l < 3; ++l) {
+        const Rgb expected = f * sum[l];
+        INFO("variant " << int(variant) << " trial " << trial << " lobe " << l);
+        REQUIRE(out[l].x == expected.x);
+        REQUIRE(out[l].y == expected.y);
+        REQUIRE(out[l].z == expected.z);
+      }
+    }
+    CHECK(compared > 10000);
+    CHECK(lit > compared / 4);        // inside the lobes
+    CHECK(lit < compared - compared / 10);  // and beyond their cut
+  }
+}
+
 TEST_CASE("materials that share a lobe share its table", "[renderer][probe-table]") {
   const EnvironmentLight env = smallVenice();
   ProbeReflection::clearCache();
