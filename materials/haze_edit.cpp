@@ -37,10 +37,11 @@ HazeEdit::Parts HazeEdit::parts(const WardGeometry& g) const {
   const double narrow = wardIsotropicValue(g, m_params.kN, m_params.alphaN);
   const double wide = wardIsotropicValue(g, m_params.kW, m_params.alphaW);
   const double central = wardIsotropicValue(g, m_halo.kC, m_halo.alphaC);
-  const Rgb fr =
-      m_params.ior.isGrey()
-          ? Rgb(1, 1, 1) * fresnelConductor(g.cosThetaD, m_params.ior.eta.x, m_params.ior.k.x)
-          : fresnelConductor(g.cosThetaD, m_params.ior);
+  const Rgb fr = g.fresnel([this](double c) {
+    return m_params.ior.isGrey()
+               ? Rgb(1, 1, 1) * fresnelConductor(c, m_params.ior.eta.x, m_params.ior.k.x)
+               : fresnelConductor(c, m_params.ior);
+  });
   return {fr, central, std::max(0.0, narrow + wide - central)};
 }
 

@@ -69,7 +69,7 @@ Rgb HazyGloss::fresnel(double cosThetaD) const {
 Rgb HazyGloss::evalWith(const WardGeometry& g) const {
   const double spec = wardIsotropicValue(g, m_params.kN, m_params.alphaN) +
                       wardIsotropicValue(g, m_params.kW, m_params.alphaW);
-  Rgb f = fresnel(g.cosThetaD) * spec;
+  Rgb f = g.fresnel([this](double c) { return fresnel(c); }) * spec;
   if (m_hasDiffuse) f += m_params.diffuse * core::kInvPi;
   return f;
 }
@@ -116,7 +116,7 @@ void HazyGloss::evalLayerSet(int set, const Vec3& wo, const Vec3& wi, std::span<
 
 void HazyGloss::layerSetsWith(const WardGeometry& g, std::span<const int> setSizes,
                               std::span<Rgb> out) const {
-  const Rgb fr = fresnel(g.cosThetaD);
+  const Rgb fr = g.fresnel([this](double c) { return fresnel(c); });
   const double narrow = wardIsotropicValue(g, m_params.kN, m_params.alphaN);
   const double wide = wardIsotropicValue(g, m_params.kW, m_params.alphaW);
   std::size_t offset = 0;

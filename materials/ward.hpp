@@ -67,7 +67,21 @@ struct WardGeometry {
     return e;
   }
 
+  // The model's Fresnel term at cosThetaD, from compute() the first time it is asked for: a
+  // model's value and its layer parts both need it, and a conductor's term costs two square
+  // roots and two divisions per channel. One model evaluates one geometry.
+  template <class Compute>
+  const Rgb& fresnel(Compute&& compute) const {
+    if (!m_hasFresnel) {
+      m_fresnel = compute(cosThetaD);
+      m_hasFresnel = true;
+    }
+    return m_fresnel;
+  }
+
  private:
+  mutable Rgb m_fresnel;
+  mutable bool m_hasFresnel = false;
   static constexpr int kMemo = 4;
   mutable double m_memoAlpha[kMemo] = {};
   mutable double m_memoExp[kMemo] = {};

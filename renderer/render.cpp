@@ -116,9 +116,12 @@ void layerRatios(const FrameContext& ctx, const Rgb* parts, Rgb* out) {
     int n = ctx.layerSetSizes[set];
     Rgb sum;
     for (int k = 0; k < n; ++k) sum += parts[offset + k];
+    // One division per channel: the ratios then sum to 1 within rounding, as the layers do.
+    Rgb inv;
+    for (int c = 0; c < 3; ++c) inv[c] = sum[c] > 0 ? 1 / sum[c] : 0.0;
     for (int k = 0; k < n; ++k)
       for (int c = 0; c < 3; ++c)
-        out[offset + k][c] = sum[c] > 0 ? parts[offset + k][c] / sum[c] : 1.0 / n;
+        out[offset + k][c] = sum[c] > 0 ? parts[offset + k][c] * inv[c] : 1.0 / n;
     offset += n;
   }
 }
@@ -254,13 +257,15 @@ void tracePath(const FrameContext& ctx, PixelSampler& sampler, std::uint32_t sam
     // The first bounce's control variate: its integral now, its estimate from the light and
     // the BSDF sample below (renderer/probe_reflection.hpp).
     const ProbeReflection* probe = vertex == 0 ? ctx.probe : nullptr;
+    // Its terms are summed per lobe (probeTerm) and added to the image and the layers once.
     ProbeReflection::Corners corners;
-    Rgb probeValues[ProbeReflection::kMaxLobes];
+    Rgb probeValues[ProbeReflection::kMaxLobes], probeTerm[ProbeReflection::kMaxLobes];
     if (probe && !probe->cornersFacing(ctx.toMap * ns, corners)) probe = nullptr;
-    if (probe) {
-      probe->expectation(corners, probeValues);
-      addProbeTerm(ctx, probeValues, 1.0, out);
-    }
+    if (probe) probe->expectation(corners, probeTerm);
+    auto subtractProbe = [&](const Rgb& radiance, double scale) {
+      for (int l = 0; l < probe->lobeCount(); ++l)
+        probeTerm[l] -= probeValues[l] * radiance * scale;
+    };
 
     // Light sampling. Where the control variate applies and nothing can shadow the point (a
     // clear side: no ray that leaves above it meets the object), the real first bounce and
@@ -315,8 +320,7 @@ void tracePath(const FrameContext& ctx, PixelSampler& sampler, std::uint32_t sam
         }
         if (probe && probe->integrand(corners, ls->dir, probeValues)) {
           if (!haveRadiance) radiance = env.radiance(*ls);
-          for (int l = 0; l < probe->lobeCount(); ++l) probeValues[l] = probeValues[l] * radiance;
-          addProbeTerm(ctx, probeValues, -powerHeuristic(lightPdf, bsdfPdf) / lightPdf, out);
+          subtractProbe(radiance, powerHeuristic(lightPdf, bsdfPdf) / lightPdf);
         }
       }
     }
@@ -327,8 +331,7 @@ void tracePath(const FrameContext& ctx, PixelSampler& sampler, std::uint32_t sam
     auto subtractBsdfDraw = [&](const Vec3& m, double pdf) {
       if (!probe->integrand(corners, m, probeValues)) return false;
       escapeRadiance = env.evalWithPdf(m, escapePdf);
-      for (int l = 0; l < probe->lobeCount(); ++l) probeValues[l] = probeValues[l] * escapeRadiance;
-      addProbeTerm(ctx, probeValues, -powerHeuristic(pdf, share * escapePdf) / pdf, out);
+      subtractProbe(escapeRadiance, powerHeuristic(pdf, share * escapePdf) / pdf);
       return true;
     };
 
@@ -337,19 +340,24 @@ void tracePath(const FrameContext& ctx, PixelSampler& sampler, std::uint32_t sam
     sampler.next3D(bu1, bu2, lobeU);
     double rouletteU = sampler.next1D();
     auto bs = bsdf.sampleWithLayers(woLocal, bu1, bu2, lobeU, setSizes, layerParts);
-    if (!bs && probe) {
-      // A draw below the surface ends the path, but it still estimates the control variate,
-      // whose node lobes reach a little below the surface's horizon: without it the light
-      // samples alone would cover that sliver, with rare and very large values at grazing views.
-      if (auto drawn = bsdf.drawnDirection(woLocal, bu1, bu2, lobeU); drawn && drawn->z <= 0) {
-        const double drawnPdf = bsdf.drawnPdf(woLocal, *drawn);
-        if (drawnPdf > 0) subtractBsdfDraw(ctx.toMap * frame.toWorld(*drawn), drawnPdf);
+    const bool continues = bs && bs->pdf > 0 && bs->wi.z > 0;
+    if (probe) {
+      if (continues) {
+        escapeKnown = subtractBsdfDraw(ctx.toMap * frame.toWorld(bs->wi), bs->pdf);
+      } else if (!bs) {
+        // A draw below the surface ends the path, but it still estimates the control variate,
+        // whose node lobes reach a little below the surface's horizon: without it the light
+        // samples alone would cover that sliver, with rare and very large values at grazing
+        // views.
+        if (auto drawn = bsdf.drawnDirection(woLocal, bu1, bu2, lobeU); drawn && drawn->z <= 0) {
+          const double drawnPdf = bsdf.drawnPdf(woLocal, *drawn);
+          if (drawnPdf > 0) subtractBsdfDraw(ctx.toMap * frame.toWorld(*drawn), drawnPdf);
+        }
       }
-      return;
+      addProbeTerm(ctx, probeTerm, 1.0, out);
     }
-    if (!bs || !(bs->pdf > 0) || bs->wi.z <= 0) return;
+    if (!continues) return;
     Vec3 wi = frame.toWorld(bs->wi);
-    if (probe) escapeKnown = subtractBsdfDraw(ctx.toMap * wi, bs->pdf);
     if (dot(wi, ng) <= 0) return;  // would leave through the geometric surface
     Rgb weight = bs->value * (bs->wi.z / bs->pdf);
     if (!isFinite(weight) || isBlack(weight)) return;
