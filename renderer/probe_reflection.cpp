@@ -450,25 +450,89 @@ void ProbeReflection::integrate(const Vec3& n, const int* lobeLevels, const bool
       }
     }
     Rgb sum[kMaxLobes];
+    // One cell's terms: lobeValues, with what depends on the cell alone computed once per cell.
+    auto addCell = [&](const Prepared& c) {
+      if (!c.lit || dot(c.dir, mirror) < cosRadius) return;
+      const double ci = dot(n, c.dir), ch = dot(n, c.h);
+      if (!(ci > 0 && ch > 0)) return;
+      const double ch2 = ch * ch;
+      const double tan2 = std::max(0.0, 1 - ch2) / ch2;
+      if (!(tan2 * inv2Min < kCut)) return;
+      const double factor = original ? std::sqrt(ci) * viewFactor
+                                     : ci / (4 * core::kPi * c.cosThetaD2 * ch2 * ch2);
+      for (int k = 0; k < memberCount; ++k) {
+        const int m = members[k];
+        const double xm = tan2 * m_inv2[m];
+        if (xm < kCut) sum[m] += c.fresnelEnergy * (m_inv2[m] * expCut(xm) * factor);
+      }
+    };
+#if defined(__SSE2__)
+    // Two neighbouring cells at a time: the same operations as addCell in SSE2's two lanes,
+    // then each lit cell's terms added in the cells' order, so the sums are addCell's to the bit
+    // (tests/renderer/probe_reflection_test.cpp) and tables in the disk cache stay valid.
+    const __m128d zero = _mm_setzero_pd();
+    const __m128d mx = _mm_set1_pd(mirror.x), my = _mm_set1_pd(mirror.y),
+                  mz = _mm_set1_pd(mirror.z);
+    const __m128d px = _mm_set1_pd(n.x), py = _mm_set1_pd(n.y), pz = _mm_set1_pd(n.z);
+    auto addPair = [&](const Prepared& a, const Prepared& b) {
+      auto dot2 = [](__m128d x, __m128d y, __m128d z, __m128d vx, __m128d vy, __m128d vz) {
+        return _mm_add_pd(_mm_add_pd(_mm_mul_pd(x, vx), _mm_mul_pd(y, vy)), _mm_mul_pd(z, vz));
+      };
+      const __m128d dx = _mm_set_pd(b.dir.x, a.dir.x), dy = _mm_set_pd(b.dir.y, a.dir.y),
+                    dz = _mm_set_pd(b.dir.z, a.dir.z);
+      const __m128d lit = _mm_castsi128_pd(_mm_set_epi64x(b.lit ? -1 : 0, a.lit ? -1 : 0));
+      // !(d·mirror < cosRadius): not less, NaN included, as the scalar test reads.
+      __m128d valid = _mm_and_pd(
+          lit, _mm_cmpnlt_pd(dot2(dx, dy, dz, mx, my, mz), _mm_set1_pd(cosRadius)));
+      if (_mm_movemask_pd(valid) == 0) return;
+      const __m128d ci = dot2(px, py, pz, dx, dy, dz);
+      const __m128d ch = dot2(px, py, pz, _mm_set_pd(b.h.x, a.h.x), _mm_set_pd(b.h.y, a.h.y),
+                              _mm_set_pd(b.h.z, a.h.z));
+      valid = _mm_and_pd(valid, _mm_and_pd(_mm_cmpgt_pd(ci, zero), _mm_cmpgt_pd(ch, zero)));
+      const __m128d ch2 = _mm_mul_pd(ch, ch);
+      const __m128d tan2 = _mm_div_pd(_mm_max_pd(_mm_sub_pd(_mm_set1_pd(1.0), ch2), zero), ch2);
+      valid = _mm_and_pd(valid, _mm_cmplt_pd(_mm_mul_pd(tan2, _mm_set1_pd(inv2Min)),
+                                             _mm_set1_pd(kCut)));
+      const int validBits = _mm_movemask_pd(valid);
+      if (validBits == 0) return;
+      __m128d factor;
+      if (original) {
+        factor = _mm_mul_pd(_mm_sqrt_pd(select(valid, ci, zero)), _mm_set1_pd(viewFactor));
+      } else {
+        const __m128d d = _mm_mul_pd(
+            _mm_mul_pd(_mm_mul_pd(_mm_set1_pd(4 * core::kPi),
+                                  _mm_set_pd(b.cosThetaD2, a.cosThetaD2)),
+                       ch2),
+            ch2);
+        factor = _mm_div_pd(ci, select(valid, d, _mm_set1_pd(1.0)));
+      }
+      double value[kMaxLobes][2];
+      int litBits[kMaxLobes];
+      for (int k = 0; k < memberCount; ++k) {
+        const __m128d inv2 = _mm_set1_pd(m_inv2[members[k]]);
+        const __m128d x = _mm_mul_pd(tan2, inv2);
+        const __m128d on = _mm_and_pd(valid, _mm_cmplt_pd(x, _mm_set1_pd(kCut)));
+        litBits[k] = _mm_movemask_pd(on);
+        if (litBits[k] == 0) continue;
+        _mm_storeu_pd(value[k],
+                      _mm_mul_pd(_mm_mul_pd(inv2, expCut2(select(on, x, zero))), factor));
+      }
+      for (int lane = 0; lane < 2; ++lane) {
+        const Prepared& c = lane == 0 ? a : b;
+        for (int k = 0; k < memberCount; ++k)
+          if (litBits[k] >> lane & 1) sum[members[k]] += c.fresnelEnergy * value[k][lane];
+      }
+    };
+#endif
     for (int y = y0; y <= y1; ++y)
-      for (int run = 0; run < 2; ++run)
-        for (int x = runs[run][0]; x <= runs[run][1]; ++x) {
-          const Prepared& c = prepared[std::size_t(y) * w + x];
-          if (!c.lit || dot(c.dir, mirror) < cosRadius) continue;
-          // lobeValues, with what depends on the cell alone computed once per cell.
-          const double ci = dot(n, c.dir), ch = dot(n, c.h);
-          if (!(ci > 0 && ch > 0)) continue;
-          const double ch2 = ch * ch;
-          const double tan2 = std::max(0.0, 1 - ch2) / ch2;
-          if (!(tan2 * inv2Min < kCut)) continue;
-          const double factor = original ? std::sqrt(ci) * viewFactor
-                                         : ci / (4 * core::kPi * c.cosThetaD2 * ch2 * ch2);
-          for (int k = 0; k < memberCount; ++k) {
-            const int m = members[k];
-            const double xm = tan2 * m_inv2[m];
-            if (xm < kCut) sum[m] += c.fresnelEnergy * (m_inv2[m] * expCut(xm) * factor);
-          }
-        }
+      for (int run = 0; run < 2; ++run) {
+        const Prepared* row = prepared.data() + std::size_t(y) * w;
+        int x = runs[run][0];
+#if defined(__SSE2__)
+        for (; x + 1 <= runs[run][1]; x += 2) addPair(row[x], row[x + 1]);
+#endif
+        for (; x <= runs[run][1]; ++x) addCell(row[x]);
+      }
     for (int k = 0; k < memberCount; ++k) out[members[k]] = sum[members[k]];
   }
 }
