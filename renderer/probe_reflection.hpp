@@ -37,8 +37,8 @@ class ProbeReflection {
   // wo: unit view direction (toward the viewer) in the map frame. lobes.alpha.size() must be in
   // 1..kMaxLobes. Takes the lobes' tables from the process's cache, else from the disk cache
   // (renderer/probe_table_cache.hpp: a table is used once kCheckedNodes of its nodes computed
-  // again agree to the bit), else builds them with all threads of the calling arena (about 10
-  // CPU seconds a lobe, on average over the study's, at the shipped probes' 512 x 256) and
+  // again agree to the bit), else builds them with all threads of the calling arena (3 to 5
+  // CPU seconds a lobe over the study's, at the shipped probes' 512 x 256) and
   // stores them there.
   // cellsOnly prepares the probe's cells for integrateAt and builds no table (tests);
   // otherwise the cells are freed once the tables are built (they take about buildBytes at

@@ -1,6 +1,6 @@
 // Probe-reflection tables kept on disk between runs (renderer/probe_reflection.hpp).
 //
-// Building the tables of a material under a probe takes about 10 CPU seconds a lobe; a look at
+// Building the tables of a material under a probe takes 3 to 5 CPU seconds a lobe; a look at
 // one frame (`apparatus render`) spends most of its time there, and every shard of a cluster
 // job builds the tables of its own stimuli again. A table depends only on the probe, the view,
 // the Fresnel term, the node grid and the lobe, which its key names; it is stored under the
