@@ -622,8 +622,9 @@ bool ProbeReflection::integrand(const Corners& c, const Vec3& omega, Rgb* out) c
     const __m128d co = _mm_set_pd(m_nodeCosView[b], m_nodeCosView[a]);
     const __m128d weight = _mm_set_pd(c.weight[2 * pair + 1], c.weight[2 * pair]);
     auto dot2 = [&](const Vec3& v) {
-      return _mm_add_pd(_mm_add_pd(_mm_mul_pd(nx, _mm_set1_pd(v.x)), _mm_mul_pd(ny, _mm_set1_pd(v.y))),
-                        _mm_mul_pd(nz, _mm_set1_pd(v.z)));
+      return _mm_add_pd(
+          _mm_add_pd(_mm_mul_pd(nx, _mm_set1_pd(v.x)), _mm_mul_pd(ny, _mm_set1_pd(v.y))),
+          _mm_mul_pd(nz, _mm_set1_pd(v.z)));
     };
     const __m128d ci = dot2(omega), ch = dot2(h);
     const __m128d ch2 = _mm_mul_pd(ch, ch);

@@ -209,8 +209,8 @@ TEST_CASE("the integrand gives the nodes' lobe values summed in order to the bit
       bool any = false;
       for (int k = 0; k < 4; ++k) {
         double values[3];
-        if (c.weight[k] == 0 || !table.lobeValues(table.nodeNormal(c.node[k]), omega, h, cd, values))
-          continue;
+        if (c.weight[k] == 0) continue;
+        if (!table.lobeValues(table.nodeNormal(c.node[k]), omega, h, cd, values)) continue;
         any = true;
         for (int l = 0; l < 3; ++l) sum[l] += c.weight[k] * values[l];
       }
