@@ -132,18 +132,24 @@ inline double wardAnisotropicExponent(const Vec3& h, double alphaU, double alpha
 inline Vec3 sampleWardHalfVector(double u1, double u2, double alphaU, double alphaV) {
   double sinPhi, cosPhi;
   core::sinCos2Pi(u2, sinPhi, cosPhi);  // φ = 2π u2
+  // 1 − u1 lies in (0, 1], so the logarithm is finite.
+  const double e = -std::log1p(-u1);
+  double tan2;
   if (alphaU != alphaV) {
     // φh = atan(α_v/α_u · tan 2πu2), in the quadrant of 2πu2.
     double x = alphaU * cosPhi, y = alphaV * sinPhi;
     double r = std::sqrt(x * x + y * y);
     cosPhi = x / r;
     sinPhi = y / r;
+    const double a = cosPhi / alphaU, b = sinPhi / alphaV;
+    tan2 = e / (a * a + b * b);
+  } else {
+    tan2 = e * (alphaU * alphaU);  // cos²φ + sin²φ = 1
   }
-  const double a = cosPhi / alphaU, b = sinPhi / alphaV;
-  // 1 − u1 lies in (0, 1], so the logarithm is finite.
-  const double tan2 = -std::log1p(-u1) / (a * a + b * b);
+  // sin θ = tan θ cos θ: the two square roots are independent, and small angles keep their
+  // precision (1 − cos²θ would cancel).
   const double cosTheta = 1.0 / std::sqrt(1 + tan2);
-  const double sinTheta = std::sqrt(std::max(0.0, 1 - cosTheta * cosTheta));
+  const double sinTheta = std::sqrt(tan2) * cosTheta;
   return {sinTheta * cosPhi, sinTheta * sinPhi, cosTheta};
 }
 
