@@ -94,17 +94,17 @@ struct PathSample {
   std::uint32_t rays = 0;
 };
 
-// Adds scale times the control variate's per-lobe values (c_l or their integrals) to the
-// beauty image and the layers.
-void addProbeTerm(const FrameContext& ctx, const Rgb* perLobe, double scale, PathSample& out) {
+// Adds the control variate's per-lobe terms (its integral less its estimates, summed per lobe
+// by tracePath) to the beauty image and the layers.
+void addProbeTerm(const FrameContext& ctx, const Rgb* perLobe, PathSample& out) {
   const int lobes = ctx.probe->lobeCount();
   Rgb beauty;
   for (int l = 0; l < lobes; ++l) beauty += perLobe[l] * ctx.probeBeauty[l];
-  out.radiance += beauty * scale;
+  out.radiance += beauty;
   for (int q = 0; q < ctx.layerCount; ++q) {
     Rgb layer;
     for (int l = 0; l < lobes; ++l) layer += perLobe[l] * ctx.probeLayers[q][l];
-    out.layers[q] += layer * scale;
+    out.layers[q] += layer;
   }
 }
 
@@ -354,7 +354,7 @@ void tracePath(const FrameContext& ctx, PixelSampler& sampler, std::uint32_t sam
           if (drawnPdf > 0) subtractBsdfDraw(ctx.toMap * frame.toWorld(*drawn), drawnPdf);
         }
       }
-      addProbeTerm(ctx, probeTerm, 1.0, out);
+      addProbeTerm(ctx, probeTerm, out);
     }
     if (!continues) return;
     Vec3 wi = frame.toWorld(bs->wi);
