@@ -1021,7 +1021,7 @@ bool Renderer::usesProbeTable(const RenderSettings& settings) const {
 
 bool Renderer::settingsCallForProbeTable(const RenderSettings& settings) {
   if (settings.probeTable != ProbeTable::Auto) return settings.probeTable == ProbeTable::On;
-  return double(settings.width) * settings.height * firstSamples(settings) >= double(1 << 21);
+  return double(settings.width) * settings.height * firstSamples(settings) >= double(1 << 20);
 }
 
 const ProbeReflection* Renderer::probeTable(const RenderSettings& settings) const {

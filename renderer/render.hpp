@@ -41,8 +41,9 @@ class Renderer {
   void prepareFor(const RenderSettings& settings) const;
   // Whether frames of these settings use the probe reflection table: the material is made of
   // Ward lobes (Bsdf::wardLobes), the camera orthographic, the probe not black, and
-  // settings.probeTable On, or Auto with at least 2^21 camera samples in the first pass (a
-  // 512 x 512 frame of 16 spp; the table takes a few CPU seconds, shared by all frames).
+  // settings.probeTable On, or Auto with at least 2^20 camera samples in the first pass (a
+  // 256 x 256 frame of 16 spp: about where one frame without the table costs what the table's
+  // three lobes take to build, 3 to 5 CPU seconds each, shared by all frames and kept on disk).
   bool usesProbeTable(const RenderSettings& settings) const;
   // The part of that rule that depends on the settings alone: On, or Auto with a large enough
   // first pass.

@@ -740,6 +740,17 @@ TEST_CASE("the probe reflection table changes the noise of a render, not its mea
   Film table = renderer.renderFrame(0, s);
   s.probeTable = ProbeTable::Auto;
   CHECK_FALSE(renderer.usesProbeTable(s));  // 40 x 40 x 256 samples: too few for the set-up
+  // Auto's bar is a first pass of 2^20 camera samples (256^2 at 16 spp), whatever the noise
+  // target makes of the rest.
+  RenderSettings look = fixedSppSettings(256, 16);
+  CHECK(renderer.usesProbeTable(look));
+  look.height = 255;
+  CHECK_FALSE(renderer.usesProbeTable(look));
+  look.height = 256;
+  look.noiseTarget = 0.5;
+  look.minSpp = 8;  // a first pass of 16 samples: kBlocks
+  look.maxSpp = 1024;
+  CHECK(renderer.usesProbeTable(look));
 
   checkSameMeanLessNoise(plain, table, 500);
 }
