@@ -33,7 +33,8 @@ CorrelateTable correlateTable(const TidyData& data, const std::vector<std::strin
       if (!known) table.names.push_back(c.name);
     }
   }
-  table.values = Eigen::MatrixXd::Constant(Eigen::Index(stimulusOrder.size()), Eigen::Index(table.names.size()), kNaN);
+  table.values = Eigen::MatrixXd::Constant(Eigen::Index(stimulusOrder.size()),
+                                           Eigen::Index(table.names.size()), kNaN);
   for (std::size_t i = 0; i < rows.size(); ++i)
     for (const auto& c : rows[i])
       for (std::size_t j = 0; j < table.names.size(); ++j)
@@ -41,8 +42,8 @@ CorrelateTable correlateTable(const TidyData& data, const std::vector<std::strin
   return table;
 }
 
-std::vector<Correlation> correlateWithRatings(const CorrelateTable& correlates, const MeanRatings& means,
-                                              double level) {
+std::vector<Correlation> correlateWithRatings(const CorrelateTable& correlates,
+                                              const MeanRatings& means, double level) {
   APPARATUS_CHECK(correlates.stimuli == means.stimuli);
   const auto S = means.mean.rows();
   const std::size_t J = correlates.names.size(), K = means.scales.size();
@@ -61,7 +62,8 @@ std::vector<Correlation> correlateWithRatings(const CorrelateTable& correlates, 
       // Stimuli with a correlate and a mean rating.
       std::vector<Eigen::Index> rows;
       for (Eigen::Index s = 0; s < S; ++s)
-        if (std::isfinite(correlates.values(s, Eigen::Index(j))) && std::isfinite(means.mean(s, Eigen::Index(k))))
+        if (std::isfinite(correlates.values(s, Eigen::Index(j))) &&
+            std::isfinite(means.mean(s, Eigen::Index(k))))
           rows.push_back(s);
       c.n = int(rows.size());
       std::vector<double> x, y;

@@ -54,7 +54,7 @@ struct Correlation {
 };
 
 // Correlates x scales, correlate-major. `correlates.stimuli` must equal `means.stimuli`.
-std::vector<Correlation> correlateWithRatings(const CorrelateTable& correlates, const MeanRatings& means,
-                                              double level = 0.95);
+std::vector<Correlation> correlateWithRatings(const CorrelateTable& correlates,
+                                              const MeanRatings& means, double level = 0.95);
 
 }  // namespace apparatus::analysis

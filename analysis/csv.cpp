@@ -115,19 +115,23 @@ CsvTable parseCsv(std::string_view text, const std::string& file) {
   }
   if (inQuotes) fail("a quoted field is not closed");
   if (any || !field.empty() || !row.empty()) endRow();
-  if (table.header.empty()) throw core::Error("csv.malformed", "the file is empty", core::FileLoc{file, 1, 1});
+  if (table.header.empty())
+    throw core::Error("csv.malformed", "the file is empty", core::FileLoc{file, 1, 1});
   return table;
 }
 
-double csvParseNumber(const std::string& field, const std::string& file, std::size_t row, const std::string& column) {
+double csvParseNumber(const std::string& field, const std::string& file, std::size_t row,
+                      const std::string& column) {
   if (field.empty() || field == kMissing) return kNaN;
   if (field == "inf") return HUGE_VAL;
   if (field == "-inf") return -HUGE_VAL;
   double value = 0;
   auto [end, ec] = std::from_chars(field.data(), field.data() + field.size(), value);
   if (ec != std::errc() || end != field.data() + field.size())
-    throw core::Error("csv.bad-number", fmt::format("'{}' in column {} is not a number", field, column),
-                      core::FileLoc{file, int(row) + 2, 0}, "numbers use a '.' decimal point; missing values are n/a");
+    throw core::Error("csv.bad-number",
+                      fmt::format("'{}' in column {} is not a number", field, column),
+                      core::FileLoc{file, int(row) + 2, 0},
+                      "numbers use a '.' decimal point; missing values are n/a");
   return value;
 }
 

@@ -32,6 +32,7 @@ CsvTable parseCsv(std::string_view text, const std::string& file);
 
 // A field as a number: "n/a" and "" give NaN; anything else must parse fully or it throws
 // Error("csv.bad-number") naming the file, row and column.
-double csvParseNumber(const std::string& field, const std::string& file, std::size_t row, const std::string& column);
+double csvParseNumber(const std::string& field, const std::string& file, std::size_t row,
+                      const std::string& column);
 
 }  // namespace apparatus::analysis

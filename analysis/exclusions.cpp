@@ -37,7 +37,8 @@ void dropRows(std::vector<Row>& rows, const ExclusionRules& rules, ExclusionRepo
 }
 
 template <typename Row>
-void dropParticipants(std::vector<Row>& rows, const std::set<std::string>& excluded, ExclusionReport& report) {
+void dropParticipants(std::vector<Row>& rows, const std::set<std::string>& excluded,
+                      ExclusionReport& report) {
   std::erase_if(rows, [&](const Row& r) {
     bool out = excluded.count(r.participant) > 0;
     report.participantRowsDropped += out;
@@ -47,7 +48,8 @@ void dropParticipants(std::vector<Row>& rows, const std::set<std::string>& exclu
 
 }  // namespace
 
-TidyData applyExclusions(const TidyData& data, const ExclusionRules& rules, ExclusionReport* reportOut) {
+TidyData applyExclusions(const TidyData& data, const ExclusionRules& rules,
+                         ExclusionReport* reportOut) {
   ExclusionReport report;
   TidyData out = data;
   dropRows(out.ratings, rules, report);
@@ -71,8 +73,8 @@ TidyData applyExclusions(const TidyData& data, const ExclusionRules& rules, Excl
     for (const auto& p : present) {
       int n = counts[p];
       if (n < rules.minCompletion * most)
-        exclude(p, fmt::format("{} of {} responses ({:.0f} % < {:.0f} %)", n, most, 100.0 * n / most,
-                               100.0 * rules.minCompletion));
+        exclude(p, fmt::format("{} of {} responses ({:.0f} % < {:.0f} %)", n, most,
+                               100.0 * n / most, 100.0 * rules.minCompletion));
     }
   }
   if (std::isfinite(rules.minRetest) && !out.ratings.empty()) {
@@ -95,25 +97,32 @@ TidyData applyExclusions(const TidyData& data, const ExclusionRules& rules, Excl
 
 std::vector<std::string> ExclusionReport::describe(const ExclusionRules& rules) const {
   std::vector<std::string> lines;
-  lines.push_back(rules.keepPractice ? "practice trials kept"
-                                     : fmt::format("practice responses dropped: {}", practiceDropped));
+  lines.push_back(rules.keepPractice
+                      ? "practice trials kept"
+                      : fmt::format("practice responses dropped: {}", practiceDropped));
   if (rules.minRtMs > 0)
-    lines.push_back(fmt::format("responses faster than {} ms dropped: {}", rules.minRtMs, tooFastDropped));
+    lines.push_back(
+        fmt::format("responses faster than {} ms dropped: {}", rules.minRtMs, tooFastDropped));
   if (rules.maxRtMs > 0)
-    lines.push_back(fmt::format("responses slower than {} ms dropped: {}", rules.maxRtMs, tooSlowDropped));
+    lines.push_back(
+        fmt::format("responses slower than {} ms dropped: {}", rules.maxRtMs, tooSlowDropped));
   if (rules.maxDroppedFrames >= 0)
     lines.push_back(fmt::format("responses of trials that dropped more than {} frame{} dropped: {}",
                                 rules.maxDroppedFrames, rules.maxDroppedFrames == 1 ? "" : "s",
                                 droppedFramesDropped));
   if (rules.minCompletion > 0)
-    lines.push_back(fmt::format("participants need at least {:.0f} % of the most complete participant's "
-                                "responses", 100.0 * rules.minCompletion));
+    lines.push_back(
+        fmt::format("participants need at least {:.0f} % of the most complete participant's "
+                    "responses",
+                    100.0 * rules.minCompletion));
   if (std::isfinite(rules.minRetest))
-    lines.push_back(fmt::format("participants need a test-retest correlation of at least {:.2f}", rules.minRetest));
+    lines.push_back(fmt::format("participants need a test-retest correlation of at least {:.2f}",
+                                rules.minRetest));
   for (const auto& p : participants)
     lines.push_back(fmt::format("participant {} excluded: {}", p.participant, p.reason));
   if (!participants.empty())
-    lines.push_back(fmt::format("responses of excluded participants dropped: {}", participantRowsDropped));
+    lines.push_back(
+        fmt::format("responses of excluded participants dropped: {}", participantRowsDropped));
   return lines;
 }
 

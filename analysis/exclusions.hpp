@@ -48,6 +48,7 @@ struct ExclusionReport {
   std::vector<std::string> describe(const ExclusionRules& rules) const;
 };
 
-TidyData applyExclusions(const TidyData& data, const ExclusionRules& rules, ExclusionReport* report);
+TidyData applyExclusions(const TidyData& data, const ExclusionRules& rules,
+                         ExclusionReport* report);
 
 }  // namespace apparatus::analysis

@@ -35,7 +35,8 @@ std::vector<double> niceTicks(double lo, double hi, int count) {
     }
   }
   // Integer multiples, so that labels do not collect round-off from repeated additions.
-  for (double k = std::ceil(lo / step - 1e-9); k <= std::floor(hi / step + 1e-9); k += 1) out.push_back(k * step);
+  for (double k = std::ceil(lo / step - 1e-9); k <= std::floor(hi / step + 1e-9); k += 1)
+    out.push_back(k * step);
   return out;
 }
 
@@ -48,10 +49,12 @@ constexpr Rgb kWhite{1, 1, 1};
 // PLplot's default character height grows with the page (about 2.3 % of the mean of its width
 // and height, measured with the cairo driver); the figures instead ask for a text height in
 // pixels, tied to their panel size, so that a one-panel and a twelve-panel figure read alike.
-double textScaleFor(double textPx, int width, int height) { return textPx / (0.023 * 0.5 * (width + height)); }
+double textScaleFor(double textPx, int width, int height) {
+  return textPx / (0.023 * 0.5 * (width + height));
+}
 
-std::vector<fs::path> render(const fs::path& base, const FigureFormats& formats, int width, int height,
-                             double textPx, const std::function<void(Canvas&)>& draw) {
+std::vector<fs::path> render(const fs::path& base, const FigureFormats& formats, int width,
+                             int height, double textPx, const std::function<void(Canvas&)>& draw) {
   const double textScale = textScaleFor(textPx, width, height);
   std::vector<fs::path> files;
   auto one = [&](plot::Format format, const char* ext) {
@@ -103,7 +106,8 @@ struct Grid {
     std::sort(v.begin(), v.end());
     std::vector<double> out;
     for (double x : v)
-      if (out.empty() || std::abs(x - out.back()) > 1e-9 * std::max(1.0, std::abs(x))) out.push_back(x);
+      if (out.empty() || std::abs(x - out.back()) > 1e-9 * std::max(1.0, std::abs(x)))
+        out.push_back(x);
     return out;
   }
   static std::size_t find(const std::vector<double>& levels, double v) {
@@ -185,7 +189,8 @@ void gridToWorld(PLFLT x, PLFLT y, PLFLT* tx, PLFLT* ty, PLPointer data) {
 }
 
 // The fitted cubic surface over the cells' extent, and contours at the colour bar's ticks.
-bool drawSurface(Canvas& c, const MapPanel& p, const Grid& g, const Range& r, const std::vector<double>& ticks) {
+bool drawSurface(Canvas& c, const MapPanel& p, const Grid& g, const Range& r,
+                 const std::vector<double>& ticks) {
   std::vector<double> x, y, z;
   for (std::size_t k = 0; k < p.value.size(); ++k)
     if (Grid::usable(p, k)) {
@@ -203,14 +208,16 @@ bool drawSurface(Canvas& c, const MapPanel& p, const Grid& g, const Range& r, co
   double dx = (g.x1 - g.x0) / n, dy = (g.y1 - g.y0) / n;
   std::vector<std::vector<PLFLT>> f(n + 1, std::vector<PLFLT>(n + 1));
   for (int i = 0; i <= n; ++i)
-    for (int j = 0; j <= n; ++j) f[std::size_t(i)][std::size_t(j)] = (*surface)(g.x0 + i * dx, g.y0 + j * dy);
+    for (int j = 0; j <= n; ++j)
+      f[std::size_t(i)][std::size_t(j)] = (*surface)(g.x0 + i * dx, g.y0 + j * dy);
   // The surface as 40 colour steps; runs of equal colour along x become one rectangle, which
   // keeps the SVG small. Each rectangle is a touch larger than its cells so anti-aliasing
   // leaves no seams.
   const int steps = 40;
   auto step = [&](int i, int j) {
-    double v = 0.25 * (f[std::size_t(i)][std::size_t(j)] + f[std::size_t(i) + 1][std::size_t(j)] +
-                       f[std::size_t(i)][std::size_t(j) + 1] + f[std::size_t(i) + 1][std::size_t(j) + 1]);
+    double v =
+        0.25 * (f[std::size_t(i)][std::size_t(j)] + f[std::size_t(i) + 1][std::size_t(j)] +
+                f[std::size_t(i)][std::size_t(j) + 1] + f[std::size_t(i) + 1][std::size_t(j) + 1]);
     return std::clamp(int(r.t(v) * steps), 0, steps - 1);
   };
   double ex = 0.03 * dx, ey = 0.03 * dy;
@@ -218,8 +225,8 @@ bool drawSurface(Canvas& c, const MapPanel& p, const Grid& g, const Range& r, co
     for (int i = 0; i < n;) {
       int k = step(i, j), end = i + 1;
       while (end < n && step(end, j) == k) ++end;
-      c.fillRect(g.x0 + i * dx - ex, g.y0 + j * dy - ey, g.x0 + end * dx + ex, g.y0 + (j + 1) * dy + ey,
-                 plot::viridis((k + 0.5) / steps));
+      c.fillRect(g.x0 + i * dx - ex, g.y0 + j * dy - ey, g.x0 + end * dx + ex,
+                 g.y0 + (j + 1) * dy + ey, plot::viridis((k + 0.5) / steps));
       i = end;
     }
   std::vector<const PLFLT*> rows;
@@ -241,7 +248,8 @@ bool drawSurface(Canvas& c, const MapPanel& p, const Grid& g, const Range& r, co
 }
 
 // A vertical colour bar in the current viewport, numbers on the right.
-void drawColorBar(Canvas& c, const Range& r, const std::string& label, const std::vector<double>& ticks) {
+void drawColorBar(Canvas& c, const Range& r, const std::string& label,
+                  const std::vector<double>& ticks) {
   c.window(0, 1, r.lo, r.hi);
   const int steps = 96;
   double h = (r.hi - r.lo) / steps;
@@ -266,7 +274,8 @@ void drawColorBar(Canvas& c, const Range& r, const std::string& label, const std
 
 }  // namespace
 
-std::vector<fs::path> drawMapFigure(const MapFigure& fig, const fs::path& base, const FigureFormats& formats) {
+std::vector<fs::path> drawMapFigure(const MapFigure& fig, const fs::path& base,
+                                    const FigureFormats& formats) {
   const double s = formats.scale;
   const int n = int(fig.panels.size());
   if (n == 0) return {};
@@ -274,9 +283,11 @@ std::vector<fs::path> drawMapFigure(const MapFigure& fig, const fs::path& base, 
   const int panelRows = (n + cols - 1) / cols;
   const int rows = panelRows * (fig.surfaceRow ? 2 : 1);
   const double P = 300 * s, gap = (fig.sharedRange ? 26 : 150) * s, left = 110 * s, bottom = 85 * s;
-  const double titleH = (fig.title.empty() ? 18 : 76) * s, rowTitle = (fig.panels[0].subtitle.empty() ? 40 : 76) * s;
+  const double titleH = (fig.title.empty() ? 18 : 76) * s,
+               rowTitle = (fig.panels[0].subtitle.empty() ? 40 : 76) * s;
   const double right = (fig.sharedRange ? 200 : 110) * s, rowGap = (fig.sharedRange ? 22 : 34) * s;
-  Layout page{left + cols * P + (cols - 1) * gap + right, titleH + rows * (P + rowTitle) + (rows - 1) * rowGap + bottom};
+  Layout page{left + cols * P + (cols - 1) * gap + right,
+              titleH + rows * (P + rowTitle) + (rows - 1) * rowGap + bottom};
 
   std::vector<const MapPanel*> all;
   for (const auto& p : fig.panels) all.push_back(&p);
@@ -347,7 +358,8 @@ std::vector<fs::path> drawMapFigure(const MapFigure& fig, const fs::path& base, 
       drawColorBar(c, shared, fig.valueLabel, niceTicks(shared.lo, shared.hi, 8));
     }
   };
-  return render(base, formats, int(std::lround(page.width)), int(std::lround(page.height)), 24 * s, draw);
+  return render(base, formats, int(std::lround(page.width)), int(std::lround(page.height)), 24 * s,
+                draw);
 }
 
 std::vector<fs::path> drawDirectionFigure(const DirectionFigure& fig, const fs::path& base,
@@ -394,8 +406,10 @@ std::vector<fs::path> drawDirectionFigure(const DirectionFigure& fig, const fs::
       PLFLT ty[3] = {y, y - head * dy + 0.45 * head * dx, y - head * dy - 0.45 * head * dx};
       c.pl().fill(3, tx, ty);
       double just = dx > 0.3 ? 0.0 : dx < -0.3 ? 1.0 : 0.5;
-      labels.push_back({x + 0.06 * dx, y + 0.06 * dy - 0.35 * h + (std::abs(dx) <= 0.3 ? (dy > 0 ? 0.6 : -0.9) * h : 0),
-                        just, fig.labels[k]});
+      labels.push_back(
+          {x + 0.06 * dx,
+           y + 0.06 * dy - 0.35 * h + (std::abs(dx) <= 0.3 ? (dy > 0 ? 0.6 : -0.9) * h : 0), just,
+           fig.labels[k]});
     }
     // Push apart labels on the same side that would overlap (clustered scales).
     for (int iter = 0; iter < 60; ++iter)
@@ -442,9 +456,11 @@ std::vector<fs::path> drawPsychometricFigure(const PsychometricFigure& fig, cons
   if (n == 0) return {};
   const int cols = fig.columns > 0 ? std::min(fig.columns, n) : std::min(n, 4);
   const int rows = (n + cols - 1) / cols;
-  const double W = 420 * s, H = 300 * s, gap = 50 * s, left = 95 * s, bottom = 80 * s, rowTitle = 84 * s;
+  const double W = 420 * s, H = 300 * s, gap = 50 * s, left = 95 * s, bottom = 80 * s,
+               rowTitle = 84 * s;
   const double titleH = (fig.title.empty() ? 24 : 64) * s, right = 30 * s, rowGap = 56 * s;
-  Layout page{left + cols * W + (cols - 1) * gap + right, titleH + rows * (H + rowTitle) + (rows - 1) * rowGap + bottom};
+  Layout page{left + cols * W + (cols - 1) * gap + right,
+              titleH + rows * (H + rowTitle) + (rows - 1) * rowGap + bottom};
   double xmin = HUGE_VAL, xmax = -HUGE_VAL;
   for (const auto& p : fig.panels)
     for (const auto& pt : p.points) {
@@ -456,7 +472,8 @@ std::vector<fs::path> drawPsychometricFigure(const PsychometricFigure& fig, cons
   bool distances = xmin >= 0;
   double span = xmax - xmin;
   for (const auto& p : fig.panels)
-    if (p.fit.ok && std::isfinite(p.fit.threshold) && p.fit.threshold > xmin - span && p.fit.threshold < xmax + span) {
+    if (p.fit.ok && std::isfinite(p.fit.threshold) && p.fit.threshold > xmin - span &&
+        p.fit.threshold < xmax + span) {
       xmin = std::min(xmin, p.fit.threshold);
       xmax = std::max(xmax, p.fit.threshold);
     }
@@ -508,7 +525,8 @@ std::vector<fs::path> drawPsychometricFigure(const PsychometricFigure& fig, cons
           c.line(t, ylo, t, pt);
           c.pl().lsty(1);
           if (std::isfinite(p.fit.thresholdCi.low)) {
-            double lo = std::max(xmin, p.fit.thresholdCi.low), hi = std::min(xmax, p.fit.thresholdCi.high);
+            double lo = std::max(xmin, p.fit.thresholdCi.low),
+                   hi = std::min(xmax, p.fit.thresholdCi.high);
             c.lineWidth(2.0);
             c.line(lo, pt, hi, pt);
             c.line(lo, pt - 0.015, lo, pt + 0.015);
@@ -539,7 +557,8 @@ std::vector<fs::path> drawPsychometricFigure(const PsychometricFigure& fig, cons
         if (std::isfinite(p.fit.thresholdCi.low))
           a += fmt::format(" [{:.3g}, {:.3g}]", p.fit.thresholdCi.low, p.fit.thresholdCi.high);
         std::string b = fmt::format("slope {:.3g}", p.fit.slope);
-        if (std::isfinite(p.fit.slopeCi.low)) b += fmt::format(" [{:.3g}, {:.3g}]", p.fit.slopeCi.low, p.fit.slopeCi.high);
+        if (std::isfinite(p.fit.slopeCi.low))
+          b += fmt::format(" [{:.3g}, {:.3g}]", p.fit.slopeCi.low, p.fit.slopeCi.high);
         b += fmt::format(", lapse {:.3f}", p.fit.lapse);
         c.sideText("t", 2.2, 0.5, 0.5, a);
         c.sideText("t", 0.8, 0.5, 0.5, b);
@@ -551,7 +570,8 @@ std::vector<fs::path> drawPsychometricFigure(const PsychometricFigure& fig, cons
       if (col == 0) c.sideText("l", 3.6, 0.5, 0.5, "proportion correct");
     }
   };
-  return render(base, formats, int(std::lround(page.width)), int(std::lround(page.height)), 19 * s, draw);
+  return render(base, formats, int(std::lround(page.width)), int(std::lround(page.height)), 19 * s,
+                draw);
 }
 
 }  // namespace apparatus::analysis

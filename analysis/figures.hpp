@@ -68,7 +68,8 @@ struct PsychometricFigure {
 
 // Each writes base.png and/or base.svg and returns the files written. Throws Error
 // ("analysis.plot") when PLplot's cairo driver is missing or a file cannot be written.
-std::vector<std::filesystem::path> drawMapFigure(const MapFigure& figure, const std::filesystem::path& base,
+std::vector<std::filesystem::path> drawMapFigure(const MapFigure& figure,
+                                                 const std::filesystem::path& base,
                                                  const FigureFormats& formats = {});
 std::vector<std::filesystem::path> drawDirectionFigure(const DirectionFigure& figure,
                                                        const std::filesystem::path& base,

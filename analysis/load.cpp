@@ -23,7 +23,8 @@ void flattenParameters(const json& j, const std::string& prefix, StimulusInfo& o
     for (auto it = j.begin(); it != j.end(); ++it)
       flattenParameters(it.value(), prefix.empty() ? it.key() : prefix + "." + it.key(), out);
   } else if (j.is_array()) {
-    for (std::size_t i = 0; i < j.size(); ++i) flattenParameters(j[i], fmt::format("{}[{}]", prefix, i), out);
+    for (std::size_t i = 0; i < j.size(); ++i)
+      flattenParameters(j[i], fmt::format("{}[{}]", prefix, i), out);
   } else if (j.is_number()) {
     out.numeric[prefix] = j.get<double>();
   } else if (j.is_boolean()) {
@@ -35,9 +36,11 @@ void flattenParameters(const json& j, const std::string& prefix, StimulusInfo& o
 
 namespace {
 
-StimulusInfo stimulusInfo(const std::string& id, const std::vector<protocols::SpaceVariable>& variables,
-                          const std::map<std::string, double>& space, const std::map<std::string, std::string>& labels,
-                          const json& params, const std::map<std::string, double>& derived) {
+StimulusInfo stimulusInfo(const std::string& id,
+                          const std::vector<protocols::SpaceVariable>& variables,
+                          const std::map<std::string, double>& space,
+                          const std::map<std::string, std::string>& labels, const json& params,
+                          const std::map<std::string, double>& derived) {
   StimulusInfo s;
   s.id = id;
   for (const auto& v : variables)
@@ -48,7 +51,8 @@ StimulusInfo stimulusInfo(const std::string& id, const std::vector<protocols::Sp
     if (!listed) s.space.emplace_back(name, value);
   }
   for (const auto& [name, label] : labels) s.text[name] = label;
-  if (params.is_object() && params.contains("stimulus")) flattenParameters(params["stimulus"], "", s);
+  if (params.is_object() && params.contains("stimulus"))
+    flattenParameters(params["stimulus"], "", s);
   for (const auto& [name, value] : derived)
     if (!s.value(name)) s.numeric[name] = value;
   return s;
@@ -65,8 +69,8 @@ std::string coordinateText(const StimulusInfo& s, const std::string& name, doubl
   return csvNumber(value);
 }
 
-ChoiceLevel choiceLevel(const protocols::ExperimentSpec& e, const StimulusInfo* a, const StimulusInfo* b,
-                        const std::vector<std::string>& spaceOrder) {
+ChoiceLevel choiceLevel(const protocols::ExperimentSpec& e, const StimulusInfo* a,
+                        const StimulusInfo* b, const std::vector<std::string>& spaceOrder) {
   ChoiceLevel out;
   std::string variable;
   if (!e.correct.variable.empty()) variable = e.correct.variable;
@@ -106,15 +110,15 @@ ChoiceLevel choiceLevel(const protocols::ExperimentSpec& e, const StimulusInfo* 
 std::vector<StimulusInfo> stimuliOfProtocol(const protocols::Protocol& protocol) {
   std::vector<StimulusInfo> out;
   protocols::expandEach(protocol, [&](const protocols::StimulusSpec& spec) {
-    out.push_back(stimulusInfo(spec.id, protocol.stimuli.space.variables, spec.space, spec.labels, spec.params,
-                               spec.derived));
+    out.push_back(stimulusInfo(spec.id, protocol.stimuli.space.variables, spec.space, spec.labels,
+                               spec.params, spec.derived));
   });
   return out;
 }
 
 TidyData tidyFromSessions(const std::vector<SessionLog>& sessions,
-                          const std::map<std::string, protocols::Protocol>& byHash, std::vector<StimulusInfo> stimuli,
-                          const std::string& source) {
+                          const std::map<std::string, protocols::Protocol>& byHash,
+                          std::vector<StimulusInfo> stimuli, const std::string& source) {
   TidyData data;
   data.source = source;
   data.stimuli = std::move(stimuli);
@@ -131,7 +135,8 @@ TidyData tidyFromSessions(const std::vector<SessionLog>& sessions,
     hashes.push_back(stored);
     for (const auto& s : p.experiment.scales)
       if (scaleNames.insert(s.name).second) data.scales.push_back({s.name, s.left, s.right});
-    if (p.experiment.task == protocols::TaskKind::TwoAfc && data.question.empty()) data.question = p.experiment.question;
+    if (p.experiment.task == protocols::TaskKind::TwoAfc && data.question.empty())
+      data.question = p.experiment.question;
   }
   data.protocolName = fmt::format("{}", fmt::join(names, " + "));
   data.protocolHash = fmt::format("{}", fmt::join(hashes, " + "));
@@ -142,7 +147,8 @@ TidyData tidyFromSessions(const std::vector<SessionLog>& sessions,
     if (log.quality) data.sessionQuality.push_back(*log.quality);
     if (!log.session.observer.empty()) {
       ++data.simulatedSessions;
-      if (models.insert(log.session.observer).second) data.observerModels.push_back(log.session.observer);
+      if (models.insert(log.session.observer).second)
+        data.observerModels.push_back(log.session.observer);
     }
     auto pit = byHash.find(log.session.protocolHash);
     APPARATUS_CHECK(pit != byHash.end());
@@ -155,10 +161,11 @@ TidyData tidyFromSessions(const std::vector<SessionLog>& sessions,
     for (const auto& r : log.responses) {
       auto tit = plan.find(r.trialIndex);
       if (tit == plan.end())
-        throw core::Error("analysis.bad-store",
-                          fmt::format("session {} has a response to trial {}, which its plan does not hold",
-                                      log.session.id, r.trialIndex),
-                          {}, "the database is damaged; check it with `apparatus sessions`");
+        throw core::Error(
+            "analysis.bad-store",
+            fmt::format("session {} has a response to trial {}, which its plan does not hold",
+                        log.session.id, r.trialIndex),
+            {}, "the database is damaged; check it with `apparatus sessions`");
       const experiments::PlannedTrial& t = *tit->second;
       if (r.kind == experiments::TrialKind::Rating) {
         RatingRow row;
@@ -253,18 +260,22 @@ TidyData loadStore(const fs::path& database, const StoreLoadOptions& options) {
     log.plan = store.plan(s.id);
     log.responses = store.responses(s.id);
     log.quality = summariseSession(s, store.trialTimings(s.id), store.events(s.id));
-    if (!protocolTexts.count(s.protocolHash)) protocolTexts[s.protocolHash] = store.protocolOf(s.id);
-    if (!storedSets.count(s.stimulusSetHash)) storedSets[s.stimulusSetHash] = store.stimulusSetOf(s.id);
+    if (!protocolTexts.count(s.protocolHash))
+      protocolTexts[s.protocolHash] = store.protocolOf(s.id);
+    if (!storedSets.count(s.stimulusSetHash))
+      storedSets[s.stimulusSetHash] = store.stimulusSetOf(s.id);
     logs.push_back(std::move(log));
   }
   if (logs.empty())
-    throw core::Error("analysis.no-sessions",
-                      options.protocol.empty() ? "the database holds no sessions"
-                                               : fmt::format("the database holds no sessions of protocol '{}'",
-                                                             options.protocol),
-                      core::FileLoc{database.string(), 0, 0},
-                      allNames.empty() ? "run a session first (apparatus run)"
-                                       : fmt::format("protocols in this database: {}", fmt::join(allNames, ", ")));
+    throw core::Error(
+        "analysis.no-sessions",
+        options.protocol.empty()
+            ? "the database holds no sessions"
+            : fmt::format("the database holds no sessions of protocol '{}'", options.protocol),
+        core::FileLoc{database.string(), 0, 0},
+        allNames.empty()
+            ? "run a session first (apparatus run)"
+            : fmt::format("protocols in this database: {}", fmt::join(allNames, ", ")));
   std::map<std::string, protocols::Protocol> protocols;
   std::vector<StimulusInfo> stimuli;
   std::set<std::string> seen;
@@ -272,8 +283,10 @@ TidyData loadStore(const fs::path& database, const StoreLoadOptions& options) {
     protocols::LoadOptions lo;
     lo.checkFiles = false;
     lo.allowOutsidePaths = true;
-    lo.displayName = fmt::format("{} (protocol '{}' stored in the database)", database.string(), record.name);
-    protocols::Protocol p = protocols::loadFromString(record.text, lo.displayName, database.parent_path(), lo);
+    lo.displayName =
+        fmt::format("{} (protocol '{}' stored in the database)", database.string(), record.name);
+    protocols::Protocol p =
+        protocols::loadFromString(record.text, lo.displayName, database.parent_path(), lo);
     protocols.emplace(hash, std::move(p));
   }
   // Stimulus parameters come from the stimulus set each session ran with, as the store keeps
@@ -286,13 +299,15 @@ TidyData loadStore(const fs::path& database, const StoreLoadOptions& options) {
   for (const auto& manifest : manifests) {
     std::vector<protocols::SpaceVariable> variables;
     for (const auto& [stored, p] : protocols)
-      if (p.hash == manifest.protocolHash || stored == manifest.protocolHash) variables = p.stimuli.space.variables;
+      if (p.hash == manifest.protocolHash || stored == manifest.protocolHash)
+        variables = p.stimuli.space.variables;
     for (const auto& m : manifest.stimuli) {
       std::map<std::string, std::string> labels;
       if (m.params.contains("labels") && m.params["labels"].is_object())
         for (auto it = m.params["labels"].begin(); it != m.params["labels"].end(); ++it)
           if (it.value().is_string()) labels[it.key()] = it.value().get<std::string>();
-      if (seen.insert(m.id).second) stimuli.push_back(stimulusInfo(m.id, variables, m.space, labels, m.params, {}));
+      if (seen.insert(m.id).second)
+        stimuli.push_back(stimulusInfo(m.id, variables, m.space, labels, m.params, {}));
     }
   }
   // Stimulus ids are slug + hash of the resolved parameters; a newer apparatus may resolve a
@@ -332,14 +347,16 @@ TidyData loadStore(const fs::path& database, const StoreLoadOptions& options) {
     ++matched;
   }
   if (matched > 0)
-    notes.push_back(fmt::format("{} stimulus ids in the database differ from those this version of apparatus gives the "
-                                "stored protocol (its resolved parameters changed); they were matched by their space "
-                                "coordinates, and their parameters are this version's",
-                                matched));
+    notes.push_back(fmt::format(
+        "{} stimulus ids in the database differ from those this version of apparatus gives the "
+        "stored protocol (its resolved parameters changed); they were matched by their space "
+        "coordinates, and their parameters are this version's",
+        matched));
   if (unknown > 0)
-    notes.push_back(fmt::format("{} stimuli of the sessions' plans are not in their stored stimulus set: their "
-                                "parameters are unknown (give the stimulus set's manifest with --manifest)",
-                                unknown));
+    notes.push_back(
+        fmt::format("{} stimuli of the sessions' plans are not in their stored stimulus set: their "
+                    "parameters are unknown (give the stimulus set's manifest with --manifest)",
+                    unknown));
   TidyData data = tidyFromSessions(logs, protocols, std::move(stimuli), database.string());
   data.notes.insert(data.notes.end(), notes.begin(), notes.end());
   return data;

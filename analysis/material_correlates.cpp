@@ -25,7 +25,8 @@ std::string text(const StimulusInfo& s, const std::string& name) {
 
 }  // namespace
 
-std::vector<CorrelateValue> materialCorrelates(const StimulusInfo& s, const MaterialCorrelateOptions& options) {
+std::vector<CorrelateValue> materialCorrelates(const StimulusInfo& s,
+                                               const MaterialCorrelateOptions& options) {
   std::string model = text(s, "material.model");
   if (model != "hazy-gloss" && model != "haze-edit") return {};
   auto an = number(s, "material.alpha_n"), aw = number(s, "material.alpha_w");
@@ -56,9 +57,12 @@ std::vector<CorrelateValue> materialCorrelates(const StimulusInfo& s, const Mate
   }
   materials::HazyGlossCorrelates c =
       gain ? materials::hazeEditCorrelates(p, *gain) : materials::hazyGlossCorrelates(p);
-  std::vector<CorrelateValue> out{{"halo_energy", c.haloEnergy}, {"alpha_c", c.alphaC},
-                                  {"k_c", c.kC},                 {"excess_kurtosis", c.excessKurtosis},
-                                  {"hunter_2", c.hunter2},       {"hunter_5", c.hunter5},
+  std::vector<CorrelateValue> out{{"halo_energy", c.haloEnergy},
+                                  {"alpha_c", c.alphaC},
+                                  {"k_c", c.kC},
+                                  {"excess_kurtosis", c.excessKurtosis},
+                                  {"hunter_2", c.hunter2},
+                                  {"hunter_5", c.hunter5},
                                   {"hunter_20", c.hunter20}};
   if (options.sliceMoments) {
     // Panels of half the sharper lobe's alpha next to the peak, as hazyGlossMomentProfile does,
@@ -69,8 +73,9 @@ std::vector<CorrelateValue> materialCorrelates(const StimulusInfo& s, const Mate
     q.peakWidth = 0.5 * std::min(p.alphaN, p.alphaW);
     q.nodesPerPanel = 4;
     q.growth = 1.6;
-    materials::SliceMoments m = gain ? materials::sliceMoments(materials::HazeEdit(p, *gain), 0.0, q)
-                                     : materials::sliceMoments(materials::HazyGloss(p), 0.0, q);
+    materials::SliceMoments m = gain
+                                    ? materials::sliceMoments(materials::HazeEdit(p, *gain), 0.0, q)
+                                    : materials::sliceMoments(materials::HazyGloss(p), 0.0, q);
     out.push_back({"slice_kurtosis_0", m.exKurt40});
     out.push_back({"slice_sd_0", std::sqrt(m.covThetaTheta) * 180.0 / M_PI});
   }

@@ -25,7 +25,8 @@ struct MaterialCorrelateOptions {
   bool sliceMoments = true;  // the two slice-moment summaries (a quadrature per stimulus)
 };
 
-std::vector<CorrelateValue> materialCorrelates(const StimulusInfo& stimulus, const MaterialCorrelateOptions& options = {});
+std::vector<CorrelateValue> materialCorrelates(const StimulusInfo& stimulus,
+                                               const MaterialCorrelateOptions& options = {});
 CorrelateProvider materialCorrelateProvider(const MaterialCorrelateOptions& options = {});
 
 }  // namespace apparatus::analysis

@@ -58,7 +58,8 @@ MeanRatings meanRatings(const RatingCube& cube, const BootstrapOptions& options)
   for (Eigen::Index s = 0; s < S; ++s)
     for (Eigen::Index k = 0; k < K; ++k) {
       if (result.n(s, k) == 0) continue;
-      for (std::size_t b = 0; b < result.replicates.size(); ++b) samples[b] = result.replicates[b](s, k);
+      for (std::size_t b = 0; b < result.replicates.size(); ++b)
+        samples[b] = result.replicates[b](s, k);
       Interval ci = percentileInterval(samples, options.level);
       result.ciLow(s, k) = ci.low;
       result.ciHigh(s, k) = ci.high;

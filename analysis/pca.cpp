@@ -47,8 +47,9 @@ Pca principalComponents(const Eigen::MatrixXd& data, const std::vector<std::stri
       cols.push_back(c);
   }
   if (cols.size() < 2)
-    throw core::Error("analysis.pca-too-small", "PCA needs at least two scales that vary across stimuli",
-                      {}, "a scale rated the same for every stimulus carries no direction");
+    throw core::Error("analysis.pca-too-small",
+                      "PCA needs at least two scales that vary across stimuli", {},
+                      "a scale rated the same for every stimulus carries no direction");
   auto n = Eigen::Index(rows.size()), p = Eigen::Index(cols.size());
   Eigen::MatrixXd x(n, p);
   for (Eigen::Index i = 0; i < n; ++i)
@@ -77,7 +78,8 @@ Pca principalComponents(const Eigen::MatrixXd& data, const std::vector<std::stri
   for (Eigen::Index j = 0; j < p; ++j)
     for (Eigen::Index k = 0; k < p; ++k) {
       double scale = matrix == PcaMatrix::Correlation ? 1.0 : out.sds(j);
-      out.loadings(j, k) = scale > 0 ? out.eigenvectors(j, k) * std::sqrt(out.eigenvalues(k)) / scale : 0.0;
+      out.loadings(j, k) =
+          scale > 0 ? out.eigenvectors(j, k) * std::sqrt(out.eigenvalues(k)) / scale : 0.0;
     }
   out.scores = z * out.eigenvectors;
   return out;

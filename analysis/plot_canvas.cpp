@@ -44,7 +44,8 @@ Rgb palette(int index) {
   return kOkabeIto[std::size_t(((index % 8) + 8) % 8)];
 }
 
-Canvas::Canvas(const std::filesystem::path& file, Format format, int width, int height, double textScale)
+Canvas::Canvas(const std::filesystem::path& file, Format format, int width, int height,
+               double textScale)
     : m_file(file), m_textScale(textScale) {
   m_pl = std::make_unique<plstream>();
   m_pl->sdev(format == Format::Png ? "pngcairo" : "svgcairo");
@@ -148,7 +149,8 @@ void Canvas::text(double x, double y, double just, const std::string& s) {
   m_pl->ptex(x, y, 1, 0, just, s.c_str());
 }
 
-void Canvas::sideText(const char* side, double displacement, double position, double just, const std::string& s) {
+void Canvas::sideText(const char* side, double displacement, double position, double just,
+                      const std::string& s) {
   m_pl->mtex(side, displacement, position, just, s.c_str());
 }
 

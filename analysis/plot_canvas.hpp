@@ -57,7 +57,8 @@ class Canvas {
   void text(double x, double y, double just, const std::string& s);
   // Text outside the viewport: side "t", "b", "l", "r" (PLplot's mtex); "lv" for a horizontal
   // label on the left.
-  void sideText(const char* side, double displacement, double position, double just, const std::string& s);
+  void sideText(const char* side, double displacement, double position, double just,
+                const std::string& s);
   void fillRect(double x0, double y0, double x1, double y1, Rgb c);
   void polyline(const double* x, const double* y, int n);
   void line(double x0, double y0, double x1, double y1);

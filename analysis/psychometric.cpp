@@ -38,7 +38,8 @@ double psychometricCore(PsychometricFamily family, double x, double a, double b)
   return kNaN;
 }
 
-double psychometricValue(PsychometricFamily family, double x, double a, double b, double guess, double lapse) {
+double psychometricValue(PsychometricFamily family, double x, double a, double b, double guess,
+                         double lapse) {
   return guess + (1.0 - guess - lapse) * psychometricCore(family, x, a, b);
 }
 
@@ -51,7 +52,8 @@ double psychometricSlope(PsychometricFamily family, double a, double b) {
   switch (family) {
     case PsychometricFamily::CumulativeGaussian: return normalPdf(0.0) / b;
     case PsychometricFamily::Logistic: return 0.25 / b;
-    case PsychometricFamily::Weibull: return b * std::log(2.0) / (2.0 * psychometricThreshold(family, a, b));
+    case PsychometricFamily::Weibull:
+      return b * std::log(2.0) / (2.0 * psychometricThreshold(family, a, b));
   }
   return kNaN;
 }
@@ -60,7 +62,8 @@ double PsychometricFit::operator()(double x) const {
   return psychometricValue(family, x, a, b, guess, lapse);
 }
 
-double binomialDeviance(const std::vector<PsychometricPoint>& points, const std::vector<double>& predicted) {
+double binomialDeviance(const std::vector<PsychometricPoint>& points,
+                        const std::vector<double>& predicted) {
   double d = 0;
   for (std::size_t i = 0; i < points.size(); ++i) {
     double n = points[i].trials, k = points[i].correct;
@@ -88,7 +91,9 @@ struct Problem {
     lapse = fitLapse ? t[2] : 0.0;
   }
 
-  double negLogLikelihood(const std::vector<double>& t) { return negLogLikelihood(t.data(), unsigned(t.size())); }
+  double negLogLikelihood(const std::vector<double>& t) {
+    return negLogLikelihood(t.data(), unsigned(t.size()));
+  }
 
   // Negative log-likelihood and, when `grad` is not null, its gradient in theta.
   double negLogLikelihood(const double* t, unsigned n, double* grad = nullptr) {
@@ -156,7 +161,8 @@ struct Bounds {
   std::vector<double> lower, upper;
 };
 
-Bounds boundsFor(PsychometricFamily family, double xmin, double xmax, bool fitLapse, double lapseMax) {
+Bounds boundsFor(PsychometricFamily family, double xmin, double xmax, bool fitLapse,
+                 double lapseMax) {
   double range = std::max(xmax - xmin, 1e-9 * std::max(1.0, std::abs(xmax)));
   Bounds b;
   if (family == PsychometricFamily::Weibull) {
@@ -177,7 +183,8 @@ Bounds boundsFor(PsychometricFamily family, double xmin, double xmax, bool fitLa
 std::vector<double> refine(Problem& problem, std::vector<double> start, const Bounds& bounds,
                            double tolerance) {
   unsigned dim = unsigned(start.size());
-  for (unsigned i = 0; i < dim; ++i) start[i] = std::clamp(start[i], bounds.lower[i], bounds.upper[i]);
+  for (unsigned i = 0; i < dim; ++i)
+    start[i] = std::clamp(start[i], bounds.lower[i], bounds.upper[i]);
   problem.bestValue = HUGE_VAL;
   problem.negLogLikelihood(start);
   nlopt::opt opt(nlopt::LD_LBFGS, dim);
@@ -188,7 +195,8 @@ std::vector<double> refine(Problem& problem, std::vector<double> start, const Bo
   opt.set_ftol_abs(tolerance * 1e-3);
   opt.set_maxeval(3000);
   std::vector<double> step(dim);
-  for (unsigned i = 0; i < dim; ++i) step[i] = std::max(1e-4, 0.1 * (bounds.upper[i] - bounds.lower[i]));
+  for (unsigned i = 0; i < dim; ++i)
+    step[i] = std::max(1e-4, 0.1 * (bounds.upper[i] - bounds.lower[i]));
   if (problem.fitLapse) step[dim - 1] = std::max(1e-3, 0.25 * bounds.upper[dim - 1]);
   opt.set_initial_step(step);
   double value = 0;
@@ -222,8 +230,9 @@ Estimate estimate(Problem& problem, const std::vector<double>& start, const Boun
 
 // The best point of a grid over location and scale (lapse at a small value), or `incumbent`
 // when it is better: a start that is not in a flat region of the likelihood.
-std::vector<double> gridStart(Problem& problem, double xmin, double xmax, const PsychometricOptions& options,
-                              int nLocation, int nScale, const std::vector<double>& incumbent) {
+std::vector<double> gridStart(Problem& problem, double xmin, double xmax,
+                              const PsychometricOptions& options, int nLocation, int nScale,
+                              const std::vector<double>& incumbent) {
   std::vector<double> start = incumbent;
   double best = incumbent.empty() ? HUGE_VAL : problem.negLogLikelihood(incumbent);
   for (int i = 0; i < nLocation; ++i)
@@ -278,7 +287,9 @@ PsychometricFit fitPsychometric(std::vector<PsychometricPoint> input, Psychometr
   if (points.size() == 2 && options.fitLapse) {
     // Two levels determine two parameters: the location and scale, with no lapse.
     options.fitLapse = false;
-    fit.note = "two levels: the lapse rate is fixed at 0 and no degrees of freedom are left to test the fit";
+    fit.note =
+        "two levels: the lapse rate is fixed at 0 and no degrees of freedom are left to test the "
+        "fit";
   }
   double xmin = points.front().level, xmax = points.back().level;
   if (family == PsychometricFamily::Weibull && xmin <= 0) {
@@ -307,7 +318,8 @@ PsychometricFit fitPsychometric(std::vector<PsychometricPoint> input, Psychometr
   fit.devianceDof = int(points.size()) - (options.fitLapse ? 3 : 2);
 
   if (options.bootstrap <= 0) return fit;
-  core::Pcg32 rng(core::deriveSeed(options.seed, std::string("analysis/psychometric/") + toString(family)));
+  core::Pcg32 rng(
+      core::deriveSeed(options.seed, std::string("analysis/psychometric/") + toString(family)));
   std::vector<double> thresholds, slopes;
   int devianceAtLeast = 0;
   std::vector<PsychometricPoint> simulated = points;
@@ -332,7 +344,9 @@ PsychometricFit fitPsychometric(std::vector<PsychometricPoint> input, Psychometr
     thresholds.push_back(psychometricThreshold(family, re.a, re.b));
     slopes.push_back(psychometricSlope(family, re.a, re.b));
     std::vector<double> rePredicted;
-    for (const auto& p : simulated) rePredicted.push_back(psychometricValue(family, p.level, re.a, re.b, options.guess, re.lapse));
+    for (const auto& p : simulated)
+      rePredicted.push_back(
+          psychometricValue(family, p.level, re.a, re.b, options.guess, re.lapse));
     devianceAtLeast += binomialDeviance(simulated, rePredicted) >= fit.deviance;
   }
   if (fit.bootstrapOk > 0) {

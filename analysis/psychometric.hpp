@@ -72,7 +72,8 @@ struct PsychometricFit {
 // The sigmoid F of a family with parameters (a, b).
 double psychometricCore(PsychometricFamily family, double x, double a, double b);
 // psi(x) for given parameters.
-double psychometricValue(PsychometricFamily family, double x, double a, double b, double guess, double lapse);
+double psychometricValue(PsychometricFamily family, double x, double a, double b, double guess,
+                         double lapse);
 // Threshold and slope of (a, b) as defined above.
 double psychometricThreshold(PsychometricFamily family, double a, double b);
 double psychometricSlope(PsychometricFamily family, double a, double b);
@@ -84,6 +85,7 @@ PsychometricFit fitPsychometric(std::vector<PsychometricPoint> points, Psychomet
                                 const PsychometricOptions& options);
 
 // Binomial deviance of predicted proportions against the saturated model.
-double binomialDeviance(const std::vector<PsychometricPoint>& points, const std::vector<double>& predicted);
+double binomialDeviance(const std::vector<PsychometricPoint>& points,
+                        const std::vector<double>& predicted);
 
 }  // namespace apparatus::analysis

@@ -20,7 +20,8 @@ double fisherAverage(const std::vector<double>& correlations) {
   return n > 0 ? std::tanh(sum / n) : kNaN;
 }
 
-TestRetest testRetest(const std::vector<RatingRow>& rows, const std::vector<std::string>& scaleOrder) {
+TestRetest testRetest(const std::vector<RatingRow>& rows,
+                      const std::vector<std::string>& scaleOrder) {
   // participant -> scale -> stimulus -> repetition -> rating (mean if a repetition repeats)
   using Reps = std::map<int, std::pair<double, int>>;
   std::map<std::string, std::map<std::string, std::map<std::string, Reps>>> table;

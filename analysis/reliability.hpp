@@ -38,7 +38,8 @@ struct TestRetest {
   std::vector<std::pair<std::string, double>> medianPerScale;
 };
 
-TestRetest testRetest(const std::vector<RatingRow>& rows, const std::vector<std::string>& scaleOrder);
+TestRetest testRetest(const std::vector<RatingRow>& rows,
+                      const std::vector<std::string>& scaleOrder);
 
 struct ScaleAgreement {
   std::string scale;

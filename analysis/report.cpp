@@ -30,7 +30,9 @@ std::string interval(const Interval& ci, int digits = 2) {
   return fmt::format("[{}, {}]", num(ci.low, digits), num(ci.high, digits));
 }
 
-std::string percent(double v) { return std::isfinite(v) ? fmt::format("{:.1f} %", 100 * v) : "n/a"; }
+std::string percent(double v) {
+  return std::isfinite(v) ? fmt::format("{:.1f} %", 100 * v) : "n/a";
+}
 std::string rtText(double ms) { return std::isfinite(ms) ? fmt::format("{:.0f} ms", ms) : "n/a"; }
 
 // How a correlate is named in tables (plain) and in figures (PLplot text escapes).
@@ -48,8 +50,10 @@ CorrelateName correlateName(const std::string& name) {
       {"hunter_2", {"Hunter haze H/S at 2 deg", "Hunter haze H/S, 2°"}},
       {"hunter_5", {"Hunter haze H/S at 5 deg", "Hunter haze H/S, 5°"}},
       {"hunter_20", {"Hunter haze H/S at 20 deg", "Hunter haze H/S, 20°"}},
-      {"slice_kurtosis_0", {"slice excess kurtosis at normal view", "slice kurtosis, #gh#do#u = 0"}},
-      {"slice_sd_0", {"slice spread sqrt(Sigma_20) at normal view (deg)", "slice #gs#d#gh#u (°), #gh#do#u = 0"}},
+      {"slice_kurtosis_0",
+       {"slice excess kurtosis at normal view", "slice kurtosis, #gh#do#u = 0"}},
+      {"slice_sd_0",
+       {"slice spread sqrt(Sigma_20) at normal view (deg)", "slice #gs#d#gh#u (°), #gh#do#u = 0"}},
   };
   auto it = kNames.find(name);
   if (it != kNames.end()) return it->second;
@@ -101,8 +105,8 @@ struct StimulusXY {
   std::vector<double> x, y;
 };
 
-StimulusXY coordinates(const TidyData& data, const std::vector<std::string>& stimuli, const std::string& xa,
-                       const std::string& ya) {
+StimulusXY coordinates(const TidyData& data, const std::vector<std::string>& stimuli,
+                       const std::string& xa, const std::string& ya) {
   StimulusXY out;
   for (const auto& id : stimuli) {
     const StimulusInfo* s = data.findStimulus(id);
@@ -123,8 +127,12 @@ void ratingTables(const StudyAnalysis& a, const RatingResults& r, TableWriter& t
     const StimulusInfo* info = a.data.findStimulus(m.stimuli[s]);
     for (std::size_t k = 0; k < m.scales.size(); ++k) {
       auto S = Eigen::Index(s), K = Eigen::Index(k);
-      std::vector<std::string> row{m.stimuli[s], m.scales[k], csvNumber(m.mean(S, K)), csvNumber(m.ciLow(S, K)),
-                                   csvNumber(m.ciHigh(S, K)), fmt::format("{}", m.n(S, K))};
+      std::vector<std::string> row{m.stimuli[s],
+                                   m.scales[k],
+                                   csvNumber(m.mean(S, K)),
+                                   csvNumber(m.ciLow(S, K)),
+                                   csvNumber(m.ciHigh(S, K)),
+                                   fmt::format("{}", m.n(S, K))};
       for (const auto& name : space) {
         auto v = info ? info->value(name) : std::nullopt;
         row.push_back(v ? csvNumber(*v) : kMissing);
@@ -138,14 +146,16 @@ void ratingTables(const StudyAnalysis& a, const RatingResults& r, TableWriter& t
     const Pca& p = *r.pca;
     rows.clear();
     for (Eigen::Index c = 0; c < p.eigenvalues.size(); ++c)
-      rows.push_back({fmt::format("{}", c + 1), csvNumber(p.explainedVarianceRatio(c)), csvNumber(p.eigenvalues(c))});
+      rows.push_back({fmt::format("{}", c + 1), csvNumber(p.explainedVarianceRatio(c)),
+                      csvNumber(p.eigenvalues(c))});
     tables.write("pca.csv", {"component", "explained_variance_ratio", "eigenvalue"}, rows);
     std::vector<std::string> pcs;
     for (Eigen::Index c = 0; c < p.loadings.cols(); ++c) pcs.push_back(fmt::format("pc{}", c + 1));
     rows.clear();
     for (std::size_t j = 0; j < p.variables.size(); ++j) {
       std::vector<std::string> row{p.variables[j]};
-      for (Eigen::Index c = 0; c < p.loadings.cols(); ++c) row.push_back(csvNumber(p.loadings(Eigen::Index(j), c)));
+      for (Eigen::Index c = 0; c < p.loadings.cols(); ++c)
+        row.push_back(csvNumber(p.loadings(Eigen::Index(j), c)));
       rows.push_back(std::move(row));
     }
     std::vector<std::string> h{"scale"};
@@ -154,7 +164,8 @@ void ratingTables(const StudyAnalysis& a, const RatingResults& r, TableWriter& t
     rows.clear();
     for (std::size_t i = 0; i < p.observations.size(); ++i) {
       std::vector<std::string> row{p.observations[i]};
-      for (Eigen::Index c = 0; c < p.scores.cols(); ++c) row.push_back(csvNumber(p.scores(Eigen::Index(i), c)));
+      for (Eigen::Index c = 0; c < p.scores.cols(); ++c)
+        row.push_back(csvNumber(p.scores(Eigen::Index(i), c)));
       rows.push_back(std::move(row));
     }
     h[0] = "stimulus_id";
@@ -163,12 +174,13 @@ void ratingTables(const StudyAnalysis& a, const RatingResults& r, TableWriter& t
   if (!r.correlations.empty()) {
     rows.clear();
     for (const auto& c : r.correlations)
-      rows.push_back({c.correlate, c.scale, csvNumber(c.pearson), csvNumber(c.spearman), csvNumber(c.pearsonCi.low),
-                      csvNumber(c.pearsonCi.high), csvNumber(c.spearmanCi.low), csvNumber(c.spearmanCi.high),
+      rows.push_back({c.correlate, c.scale, csvNumber(c.pearson), csvNumber(c.spearman),
+                      csvNumber(c.pearsonCi.low), csvNumber(c.pearsonCi.high),
+                      csvNumber(c.spearmanCi.low), csvNumber(c.spearmanCi.high),
                       fmt::format("{}", c.n)});
     tables.write("correlations.csv",
-                 {"correlate", "scale", "pearson", "spearman", "ci_low", "ci_high", "spearman_ci_low",
-                  "spearman_ci_high", "n"},
+                 {"correlate", "scale", "pearson", "spearman", "ci_low", "ci_high",
+                  "spearman_ci_low", "spearman_ci_high", "n"},
                  rows);
   }
   rows.clear();
@@ -180,39 +192,76 @@ void ratingTables(const StudyAnalysis& a, const RatingResults& r, TableWriter& t
   rows.clear();
   for (const auto& g : r.agreement)
     rows.push_back({g.scale, csvNumber(g.icc.icc21), csvNumber(g.icc.icc2k), csvNumber(g.icc.icc31),
-                    csvNumber(g.icc.icc3k), fmt::format("{}", g.icc.targets), fmt::format("{}", g.icc.raters)});
-  tables.write("agreement.csv", {"scale", "icc_2_1", "icc_2_k", "icc_3_1", "icc_3_k", "stimuli", "participants"}, rows);
+                    csvNumber(g.icc.icc3k), fmt::format("{}", g.icc.targets),
+                    fmt::format("{}", g.icc.raters)});
+  tables.write("agreement.csv",
+               {"scale", "icc_2_1", "icc_2_k", "icc_3_1", "icc_3_k", "stimuli", "participants"},
+               rows);
 }
 
 void choiceTables(const ChoiceResults& c, TableWriter& tables) {
   std::vector<std::vector<std::string>> rows;
   for (const auto& p : c.percentCorrect)
     rows.push_back({p.participant, p.condition, csvNumber(p.level), fmt::format("{}", p.trials),
-                    fmt::format("{}", p.correct), csvNumber(p.proportion), csvNumber(p.ci.low), csvNumber(p.ci.high),
-                    csvNumber(p.medianRtMs)});
+                    fmt::format("{}", p.correct), csvNumber(p.proportion), csvNumber(p.ci.low),
+                    csvNumber(p.ci.high), csvNumber(p.medianRtMs)});
   tables.write("percent_correct.csv",
-               {"participant", "condition", "level", "trials", "correct", "proportion", "ci_low", "ci_high",
-                "median_rt_ms"},
+               {"participant", "condition", "level", "trials", "correct", "proportion", "ci_low",
+                "ci_high", "median_rt_ms"},
                rows);
   rows.clear();
   for (const auto& r : c.fits) {
     const auto& f = r.fit;
-    rows.push_back({r.participant, toString(f.family), csvNumber(f.threshold), csvNumber(f.thresholdCi.low),
-                    csvNumber(f.thresholdCi.high), csvNumber(f.slope), csvNumber(f.slopeCi.low),
-                    csvNumber(f.slopeCi.high), csvNumber(f.lapse), csvNumber(f.guess), csvNumber(f.a), csvNumber(f.b),
-                    csvNumber(f.deviance), fmt::format("{}", f.devianceDof), csvNumber(f.devianceP),
-                    csvNumber(f.logLikelihood), fmt::format("{}", f.trials), fmt::format("{}", f.bootstrapOk),
-                    f.ok ? "1" : "0", f.problem, f.note});
+    rows.push_back({r.participant,
+                    toString(f.family),
+                    csvNumber(f.threshold),
+                    csvNumber(f.thresholdCi.low),
+                    csvNumber(f.thresholdCi.high),
+                    csvNumber(f.slope),
+                    csvNumber(f.slopeCi.low),
+                    csvNumber(f.slopeCi.high),
+                    csvNumber(f.lapse),
+                    csvNumber(f.guess),
+                    csvNumber(f.a),
+                    csvNumber(f.b),
+                    csvNumber(f.deviance),
+                    fmt::format("{}", f.devianceDof),
+                    csvNumber(f.devianceP),
+                    csvNumber(f.logLikelihood),
+                    fmt::format("{}", f.trials),
+                    fmt::format("{}", f.bootstrapOk),
+                    f.ok ? "1" : "0",
+                    f.problem,
+                    f.note});
   }
   tables.write("psychometric.csv",
-               {"participant", "family", "threshold", "threshold_ci_low", "threshold_ci_high", "slope", "slope_ci_low",
-                "slope_ci_high", "lapse", "guess", "a", "b", "deviance", "deviance_df", "deviance_p", "log_likelihood",
-                "trials", "bootstrap_ok", "ok", "problem", "note"},
+               {"participant",
+                "family",
+                "threshold",
+                "threshold_ci_low",
+                "threshold_ci_high",
+                "slope",
+                "slope_ci_low",
+                "slope_ci_high",
+                "lapse",
+                "guess",
+                "a",
+                "b",
+                "deviance",
+                "deviance_df",
+                "deviance_p",
+                "log_likelihood",
+                "trials",
+                "bootstrap_ok",
+                "ok",
+                "problem",
+                "note"},
                rows);
 }
 
-void ratingFigures(const StudyAnalysis& a, const RatingResults& r, const fs::path& folder, const ReportOptions& o,
-                   ReportFiles& files, std::map<std::string, fs::path>& png) {
+void ratingFigures(const StudyAnalysis& a, const RatingResults& r, const fs::path& folder,
+                   const ReportOptions& o, ReportFiles& files,
+                   std::map<std::string, fs::path>& png) {
   auto add = [&](const std::string& name, const std::vector<fs::path>& written) {
     for (const auto& f : written) {
       files.figures.push_back(f);
@@ -233,7 +282,8 @@ void ratingFigures(const StudyAnalysis& a, const RatingResults& r, const fs::pat
       p.title = scaleLabel(a.data, m.scales[k]);
       p.x = xy.x;
       p.y = xy.y;
-      for (Eigen::Index s = 0; s < m.mean.rows(); ++s) p.value.push_back(m.mean(s, Eigen::Index(k)));
+      for (Eigen::Index s = 0; s < m.mean.rows(); ++s)
+        p.value.push_back(m.mean(s, Eigen::Index(k)));
       fig.panels.push_back(std::move(p));
     }
     fig.columns = int(std::min<std::size_t>(fig.panels.size(), 6));
@@ -241,7 +291,8 @@ void ratingFigures(const StudyAnalysis& a, const RatingResults& r, const fs::pat
 
     if (!r.correlates.names.empty()) {
       MapFigure cf;
-      cf.title = fmt::format("Candidate correlates of the '{}' ratings", scaleLabel(a.data, r.focusScale));
+      cf.title =
+          fmt::format("Candidate correlates of the '{}' ratings", scaleLabel(a.data, r.focusScale));
       cf.xLabel = r.xAxis;
       cf.yLabel = r.yAxis;
       cf.sharedRange = false;
@@ -282,12 +333,14 @@ void ratingFigures(const StudyAnalysis& a, const RatingResults& r, const fs::pat
     }
     d.explained1 = r.pca->explainedVarianceRatio(0);
     d.explained2 = r.pca->explainedVarianceRatio(1);
-    add("scale_directions", drawDirectionFigure(d, folder / "figures" / "scale_directions", o.formats));
+    add("scale_directions",
+        drawDirectionFigure(d, folder / "figures" / "scale_directions", o.formats));
   }
 }
 
-void choiceFigures(const StudyAnalysis& a, const ChoiceResults& c, const fs::path& folder, const ReportOptions& o,
-                   ReportFiles& files, std::map<std::string, fs::path>& png) {
+void choiceFigures(const StudyAnalysis& a, const ChoiceResults& c, const fs::path& folder,
+                   const ReportOptions& o, ReportFiles& files,
+                   std::map<std::string, fs::path>& png) {
   auto add = [&](const std::string& name, const std::vector<fs::path>& written) {
     for (const auto& f : written) {
       files.figures.push_back(f);
@@ -300,11 +353,13 @@ void choiceFigures(const StudyAnalysis& a, const ChoiceResults& c, const fs::pat
   if (points.empty()) return;
   PsychometricFigure fig;
   fig.xLabel = xLabel;
-  fig.panels.push_back({fmt::format("all participants ({} choices)", c.percentCorrect.empty() ? 0 : 0), points,
-                        pooled ? *pooled : PsychometricFit{}, a.options.psychometric.level});
+  fig.panels.push_back(
+      {fmt::format("all participants ({} choices)", c.percentCorrect.empty() ? 0 : 0), points,
+       pooled ? *pooled : PsychometricFit{}, a.options.psychometric.level});
   int total = 0;
   for (const auto& p : points) total += p.trials;
-  fig.panels[0].title = fmt::format("all {} participants, {} choices", c.participants.size(), total);
+  fig.panels[0].title =
+      fmt::format("all {} participants, {} choices", c.participants.size(), total);
   add("psychometric", drawPsychometricFigure(fig, folder / "figures" / "psychometric", o.formats));
   if (a.options.perParticipantFits && c.participants.size() > 1) {
     PsychometricFigure each;
@@ -326,53 +381,63 @@ void ratingSections(const StudyAnalysis& a, const RatingResults& r, ReportDocume
     if (auto it = png.find(name); it != png.end()) doc.figure(it->second, caption);
   };
   doc.heading("Reliability");
-  doc.paragraph("Test-retest: the Pearson correlation, across stimuli, between a participant's ratings in two "
-                "repetitions (with more repetitions, every pair, averaged through Fisher's z). Agreement between "
-                "participants: intraclass correlations on the stimulus x participant matrix of each participant's "
-                "mean over repetitions. ICC(2,k) (two-way random effects, absolute agreement, mean of k "
-                "participants) is the reliability of the mean ratings analysed below; ICC(2,1) that of a single "
-                "participant; ICC(3,1) ignores differences in overall level between participants.");
+  doc.paragraph(
+      "Test-retest: the Pearson correlation, across stimuli, between a participant's ratings in "
+      "two repetitions (with more repetitions, every pair, averaged through Fisher's z). Agreement "
+      "between participants: intraclass correlations on the stimulus x participant matrix of each "
+      "participant's mean over repetitions. ICC(2,k) (two-way random effects, absolute agreement, "
+      "mean of k participants) is the reliability of the mean ratings analysed below; ICC(2,1) "
+      "that of a single participant; ICC(3,1) ignores differences in overall level between "
+      "participants.");
   std::vector<std::vector<std::string>> rows;
   for (std::size_t k = 0; k < r.agreement.size(); ++k) {
     const auto& g = r.agreement[k];
     double median = kNaN;
     for (const auto& [scale, m] : r.retest.medianPerScale)
       if (scale == g.scale) median = m;
-    rows.push_back({g.scale, num(median, 2), num(g.icc.icc21, 2), num(g.icc.icc2k, 2), num(g.icc.icc31, 2),
-                    fmt::format("{} x {}", g.icc.targets, g.icc.raters)});
+    rows.push_back({g.scale, num(median, 2), num(g.icc.icc21, 2), num(g.icc.icc2k, 2),
+                    num(g.icc.icc31, 2), fmt::format("{} x {}", g.icc.targets, g.icc.raters)});
   }
-  doc.table({"scale", "test-retest r (median)", "ICC(2,1)", "ICC(2,k)", "ICC(3,1)", "stimuli x participants"}, rows);
+  doc.table({"scale", "test-retest r (median)", "ICC(2,1)", "ICC(2,k)", "ICC(3,1)",
+             "stimuli x participants"},
+            rows);
   rows.clear();
-  for (const auto& t : r.retest.perParticipant) rows.push_back({t.participant, num(t.r, 2), fmt::format("{}", t.stimuli)});
+  for (const auto& t : r.retest.perParticipant)
+    rows.push_back({t.participant, num(t.r, 2), fmt::format("{}", t.stimuli)});
   doc.paragraph("Test-retest correlation of each participant, averaged over scales:");
   doc.table({"participant", "test-retest r", "stimuli repeated"}, rows);
 
   doc.heading("Mean ratings");
-  doc.paragraph(fmt::format("Mean over participants of each participant's mean over repetitions, with {} % "
-                            "percentile-bootstrap intervals over participants ({} replicates). Every value is in "
-                            "mean_ratings.csv.",
-                            int(std::lround(100 * a.options.bootstrap.level)), a.options.bootstrap.replicates));
-  figure("rating_maps",
-         fmt::format("Mean ratings over the stimulus space ({} x {}). (a) Each cell is one stimulus; one colour "
-                     "scale for all panels. (b) A third-order polynomial surface fitted to each panel, with "
-                     "contours. Panels are named by the label at the high end of their scale.",
-                     r.xAxis, r.yAxis));
+  doc.paragraph(fmt::format(
+      "Mean over participants of each participant's mean over repetitions, with {} % "
+      "percentile-bootstrap intervals over participants ({} replicates). Every value is in "
+      "mean_ratings.csv.",
+      int(std::lround(100 * a.options.bootstrap.level)), a.options.bootstrap.replicates));
+  figure(
+      "rating_maps",
+      fmt::format(
+          "Mean ratings over the stimulus space ({} x {}). (a) Each cell is one stimulus; one "
+          "colour scale for all panels. (b) A third-order polynomial surface fitted to each panel, "
+          "with contours. Panels are named by the label at the high end of their scale.",
+          r.xAxis, r.yAxis));
 
   doc.heading("Principal components");
   if (r.pca) {
     const Pca& p = *r.pca;
-    doc.paragraph(fmt::format(
-        "{} PCA of the {} stimuli x {} scales matrix of mean ratings. The loadings are the correlations of each "
-        "scale with each component; each scale's row of loadings is a unit vector in component space, drawn "
-        "projected onto the PC1-PC2 plane. Sign convention: in every component the largest-magnitude "
-        "eigenvector entry is positive.",
-        p.matrix == PcaMatrix::Correlation ? "Correlation" : "Covariance", p.observations.size(), p.variables.size()));
+    doc.paragraph(
+        fmt::format("{} PCA of the {} stimuli x {} scales matrix of mean ratings. The loadings are "
+                    "the correlations of each scale with each component; each scale's row of "
+                    "loadings is a unit vector in component space, drawn projected onto the "
+                    "PC1-PC2 plane. Sign convention: in every component the largest-magnitude "
+                    "eigenvector entry is positive.",
+                    p.matrix == PcaMatrix::Correlation ? "Correlation" : "Covariance",
+                    p.observations.size(), p.variables.size()));
     rows.clear();
     double cumulative = 0;
     for (Eigen::Index c = 0; c < p.eigenvalues.size(); ++c) {
       cumulative += p.explainedVarianceRatio(c);
-      rows.push_back({fmt::format("PC{}", c + 1), num(p.eigenvalues(c)), percent(p.explainedVarianceRatio(c)),
-                      percent(cumulative)});
+      rows.push_back({fmt::format("PC{}", c + 1), num(p.eigenvalues(c)),
+                      percent(p.explainedVarianceRatio(c)), percent(cumulative)});
     }
     doc.table({"component", "eigenvalue", "variance explained", "cumulative"}, rows);
     rows.clear();
@@ -381,36 +446,42 @@ void ratingSections(const StudyAnalysis& a, const RatingResults& r, ReportDocume
     for (int c = 0; c < shown; ++c) header.push_back(fmt::format("PC{}", c + 1));
     for (std::size_t j = 0; j < p.variables.size(); ++j) {
       std::string label = scaleLabel(a.data, p.variables[j]);
-      std::vector<std::string> row{label == p.variables[j] ? label : fmt::format("{} ({})", p.variables[j], label)};
+      std::vector<std::string> row{
+          label == p.variables[j] ? label : fmt::format("{} ({})", p.variables[j], label)};
       for (int c = 0; c < shown; ++c) row.push_back(num(p.loadings(Eigen::Index(j), c), 2));
       rows.push_back(std::move(row));
     }
     doc.table(header, rows);
-    figure("scale_directions",
-           fmt::format("Each rating scale as a vector in the plane of the first two principal components, which "
-                       "together account for {} of the variance. Arrows point to the high end of each scale; "
-                       "scales close together are rated alike, orthogonal ones independently.",
-                       percent(p.explainedVarianceRatio(0) + (p.eigenvalues.size() > 1 ? p.explainedVarianceRatio(1) : 0))));
+    figure(
+        "scale_directions",
+        fmt::format(
+            "Each rating scale as a vector in the plane of the first two principal components, "
+            "which together account for {} of the variance. Arrows point to the high end of each "
+            "scale; scales close together are rated alike, orthogonal ones independently.",
+            percent(p.explainedVarianceRatio(0) +
+                    (p.eigenvalues.size() > 1 ? p.explainedVarianceRatio(1) : 0))));
   } else {
     doc.paragraph("No PCA: " + r.pcaProblem);
   }
 
   if (!r.correlations.empty()) {
     doc.heading("Physical correlates");
-    doc.paragraph(fmt::format(
-        "Correlation across stimuli between each material correlate and the mean '{}' ratings (Pearson r and "
-        "Spearman rho), with {} % bias-corrected bootstrap intervals from the same participant resamples as the "
-        "mean ratings. All scales are in correlations.csv.",
-        r.focusScale, int(std::lround(100 * a.options.bootstrap.level))));
+    doc.paragraph(
+        fmt::format("Correlation across stimuli between each material correlate and the mean '{}' "
+                    "ratings (Pearson r and Spearman rho), with {} % bias-corrected bootstrap "
+                    "intervals from the same participant resamples as the mean ratings. All scales "
+                    "are in correlations.csv.",
+                    r.focusScale, int(std::lround(100 * a.options.bootstrap.level))));
     rows.clear();
     for (const auto& c : r.correlations)
       if (c.scale == r.focusScale)
-        rows.push_back({plainCorrelate(c.correlate), num(c.pearson, 2), interval(c.pearsonCi), num(c.spearman, 2),
-                        interval(c.spearmanCi), fmt::format("{}", c.n)});
+        rows.push_back({plainCorrelate(c.correlate), num(c.pearson, 2), interval(c.pearsonCi),
+                        num(c.spearman, 2), interval(c.spearmanCi), fmt::format("{}", c.n)});
     doc.table({"correlate", "r", "r interval", "rho", "rho interval", "stimuli"}, rows);
     figure("correlate_maps",
-           fmt::format("The mean '{}' ratings and each candidate correlate over the stimulus space, each panel "
-                       "with its own colour scale; r and rho: correlation with the ratings.",
+           fmt::format("The mean '{}' ratings and each candidate correlate over the stimulus "
+                       "space, each panel with its own colour scale; r and rho: correlation with "
+                       "the ratings.",
                        scaleLabel(a.data, r.focusScale)));
   }
 }
@@ -419,20 +490,22 @@ void choiceSections(const StudyAnalysis& a, const ChoiceResults& c, ReportDocume
                     const std::map<std::string, fs::path>& png) {
   doc.heading("Two-alternative forced choice");
   if (!a.data.question.empty()) doc.paragraph("Question: " + a.data.question);
-  doc.paragraph(fmt::format("Percent correct with {} % Wilson score intervals. Psychometric functions "
-                            "psi(x) = {:.2f} + (1 - {:.2f} - lambda) F(x) with a free lapse rate lambda in [0, {:.2f}] "
-                            "fitted by maximum likelihood; threshold: x where F = 0.5; slope: dF/dx there; "
-                            "intervals from {} parametric-bootstrap replicates.",
-                            int(std::lround(100 * a.options.psychometric.level)), a.options.psychometric.guess,
-                            a.options.psychometric.guess, a.options.psychometric.lapseMax,
-                            a.options.psychometric.bootstrap));
+  doc.paragraph(fmt::format(
+      "Percent correct with {} % Wilson score intervals. Psychometric functions "
+      "psi(x) = {:.2f} + (1 - {:.2f} - lambda) F(x) with a free lapse rate lambda in [0, {:.2f}] "
+      "fitted by maximum likelihood; threshold: x where F = 0.5; slope: dF/dx there; "
+      "intervals from {} parametric-bootstrap replicates.",
+      int(std::lround(100 * a.options.psychometric.level)), a.options.psychometric.guess,
+      a.options.psychometric.guess, a.options.psychometric.lapseMax,
+      a.options.psychometric.bootstrap));
   // Per level of the condition variable (pooled over conditions and participants), then per
   // condition, in order of level.
   std::vector<std::vector<std::string>> rows;
   std::string levelName = a.data.levelName.empty() ? std::string("level") : a.data.levelName;
   for (const auto& pt : psychometricPoints(a.data.choices, kAllParticipants)) {
     Interval ci = wilsonInterval(pt.correct, pt.trials, a.options.psychometric.level);
-    rows.push_back({csvNumber(pt.level), fmt::format("{}", pt.trials), percent(double(pt.correct) / pt.trials),
+    rows.push_back({csvNumber(pt.level), fmt::format("{}", pt.trials),
+                    percent(double(pt.correct) / pt.trials),
                     fmt::format("[{}, {}]", percent(ci.low), percent(ci.high))});
   }
   for (const auto& p : c.percentCorrect)
@@ -443,14 +516,16 @@ void choiceSections(const StudyAnalysis& a, const ChoiceResults& c, ReportDocume
   std::vector<const PercentCorrect*> conditions;
   for (const auto& p : c.percentCorrect)
     if (p.participant == kAllParticipants && !p.condition.empty()) conditions.push_back(&p);
-  std::stable_sort(conditions.begin(), conditions.end(), [](const PercentCorrect* x, const PercentCorrect* y) {
-    if (x->level != y->level) return x->level < y->level;
-    return x->condition < y->condition;
-  });
+  std::stable_sort(conditions.begin(), conditions.end(),
+                   [](const PercentCorrect* x, const PercentCorrect* y) {
+                     if (x->level != y->level) return x->level < y->level;
+                     return x->condition < y->condition;
+                   });
   rows.clear();
   for (const auto* p : conditions)
-    rows.push_back({p->condition, num(p->level, 3), fmt::format("{}", p->trials), percent(p->proportion),
-                    fmt::format("[{}, {}]", percent(p->ci.low), percent(p->ci.high)), rtText(p->medianRtMs)});
+    rows.push_back(
+        {p->condition, num(p->level, 3), fmt::format("{}", p->trials), percent(p->proportion),
+         fmt::format("[{}, {}]", percent(p->ci.low), percent(p->ci.high)), rtText(p->medianRtMs)});
   if (!rows.empty()) {
     doc.paragraph("Per condition (all participants):");
     doc.table({"condition", levelName, "choices", "correct", "interval", "median RT"}, rows);
@@ -460,7 +535,8 @@ void choiceSections(const StudyAnalysis& a, const ChoiceResults& c, ReportDocume
   for (const auto& p : c.percentCorrect)
     if (p.participant != kAllParticipants && p.condition.empty())
       rows.push_back({p.participant, fmt::format("{}", p.trials), percent(p.proportion),
-                      fmt::format("[{}, {}]", percent(p.ci.low), percent(p.ci.high)), rtText(p.medianRtMs)});
+                      fmt::format("[{}, {}]", percent(p.ci.low), percent(p.ci.high)),
+                      rtText(p.medianRtMs)});
   doc.table({"participant", "choices", "correct", "interval", "median RT"}, rows);
   rows.clear();
   for (const auto& r : c.fits) {
@@ -471,10 +547,11 @@ void choiceSections(const StudyAnalysis& a, const ChoiceResults& c, ReportDocume
       continue;
     }
     std::string deviance = std::isfinite(f.devianceP)
-                               ? fmt::format("{} ({} df, p = {})", num(f.deviance, 1), f.devianceDof, num(f.devianceP, 2))
+                               ? fmt::format("{} ({} df, p = {})", num(f.deviance, 1),
+                                             f.devianceDof, num(f.devianceP, 2))
                                : fmt::format("{} ({} df)", num(f.deviance, 1), f.devianceDof);
-    rows.push_back({toString(f.family), num(f.threshold), interval(f.thresholdCi, 3), num(f.slope, 2),
-                    interval(f.slopeCi, 2), num(f.lapse), deviance});
+    rows.push_back({toString(f.family), num(f.threshold), interval(f.thresholdCi, 3),
+                    num(f.slope, 2), interval(f.slopeCi, 2), num(f.lapse), deviance});
   }
   doc.paragraph("Fits to the pooled choices (per participant: psychometric.csv):");
   doc.table({"function", "threshold", "interval", "slope", "interval", "lapse", "deviance"}, rows);
@@ -484,9 +561,10 @@ void choiceSections(const StudyAnalysis& a, const ChoiceResults& c, ReportDocume
       break;
     }
   if (auto it = png.find("psychometric"); it != png.end())
-    doc.figure(it->second, fmt::format("Proportion correct per level with Wilson intervals, the fitted {} "
-                                       "function, and the threshold with its bootstrap interval.",
-                                       toString(c.family)));
+    doc.figure(it->second,
+               fmt::format("Proportion correct per level with Wilson intervals, the fitted {} "
+                           "function, and the threshold with its bootstrap interval.",
+                           toString(c.family)));
   if (auto it = png.find("psychometric_participants"); it != png.end())
     doc.figure(it->second, "The same for each participant.");
 }
@@ -523,44 +601,56 @@ void sessionSection(const TidyData& data, ReportDocument& doc, TableWriter& tabl
   if (data.sessionQuality.empty()) return;
   std::vector<std::vector<std::string>> csv, rows;
   for (const SessionQuality& q : data.sessionQuality) {
-    csv.push_back({q.participant, fmt::format("{}", q.sessionNumber), q.status, q.observer, q.displayName,
-                   fmt::format("{}", q.trialsDone), fmt::format("{}", q.trialsTotal), fmt::format("{}", q.runs),
-                   q.refreshHz > 0 ? csvNumber(q.refreshHz) : kMissing, fmt::format("{}", q.flips),
-                   fmt::format("{}", q.droppedFrames), fmt::format("{}", q.trialsWithDrops),
-                   q.refreshHz > 0 ? csvNumber(q.maxLateMs) : kMissing, fmt::format("{}", q.timedOut),
-                   fmt::format("{}", q.focusLosses), fmt::format("{}", q.escapes), fmt::format("{}", q.earlyInputs),
+    csv.push_back({q.participant, fmt::format("{}", q.sessionNumber), q.status, q.observer,
+                   q.displayName, fmt::format("{}", q.trialsDone), fmt::format("{}", q.trialsTotal),
+                   fmt::format("{}", q.runs), q.refreshHz > 0 ? csvNumber(q.refreshHz) : kMissing,
+                   fmt::format("{}", q.flips), fmt::format("{}", q.droppedFrames),
+                   fmt::format("{}", q.trialsWithDrops),
+                   q.refreshHz > 0 ? csvNumber(q.maxLateMs) : kMissing,
+                   fmt::format("{}", q.timedOut), fmt::format("{}", q.focusLosses),
+                   fmt::format("{}", q.escapes), fmt::format("{}", q.earlyInputs),
                    fmt::format("{}", q.lateOnsets), q.display});
-    rows.push_back({q.participant + (q.observer.empty() ? "" : " (simulated)"), fmt::format("{}", q.sessionNumber),
-                    q.status, fmt::format("{} / {}", q.trialsDone, q.trialsTotal), fmt::format("{}", q.runs),
-                    q.refreshHz > 0 ? num(q.refreshHz, 2) + " Hz" : "-",
-                    q.refreshHz > 0 ? fmt::format("{} in {} trials", q.droppedFrames, q.trialsWithDrops) : "-",
-                    q.refreshHz > 0 ? num(q.maxLateMs, 1) + " ms" : "-", fmt::format("{}", q.timedOut),
-                    fmt::format("{}", q.focusLosses), fmt::format("{}", q.escapes), fmt::format("{}", q.earlyInputs)});
+    rows.push_back(
+        {q.participant + (q.observer.empty() ? "" : " (simulated)"),
+         fmt::format("{}", q.sessionNumber), q.status,
+         fmt::format("{} / {}", q.trialsDone, q.trialsTotal), fmt::format("{}", q.runs),
+         q.refreshHz > 0 ? num(q.refreshHz, 2) + " Hz" : "-",
+         q.refreshHz > 0 ? fmt::format("{} in {} trials", q.droppedFrames, q.trialsWithDrops) : "-",
+         q.refreshHz > 0 ? num(q.maxLateMs, 1) + " ms" : "-", fmt::format("{}", q.timedOut),
+         fmt::format("{}", q.focusLosses), fmt::format("{}", q.escapes),
+         fmt::format("{}", q.earlyInputs)});
   }
   tables.write("sessions.csv",
-               {"participant", "session", "status", "observer", "display_profile", "trials_done", "trials_total",
-                "runs", "refresh_hz", "flips", "dropped_frames", "trials_with_dropped_frames", "max_late_ms",
-                "timed_out", "focus_lost", "escapes", "early_inputs", "late_onsets", "display"},
+               {"participant", "session", "status", "observer", "display_profile", "trials_done",
+                "trials_total", "runs", "refresh_hz", "flips", "dropped_frames",
+                "trials_with_dropped_frames", "max_late_ms", "timed_out", "focus_lost", "escapes",
+                "early_inputs", "late_onsets", "display"},
                csv);
   doc.heading("Sessions and timing");
   const SessionTotals t = sessionTotals(data.sessionQuality);
-  std::string summary = fmt::format("{} sessions, {} trials answered.", data.sessionQuality.size(), t.trials);
+  std::string summary =
+      fmt::format("{} sessions, {} trials answered.", data.sessionQuality.size(), t.trials);
   if (t.measured > 0)
-    summary += fmt::format(" Frames were dropped in {} of the {} trials shown on a display ({} frames in all).",
-                           t.trialsWithDrops, t.measuredTrials, t.droppedFrames);
+    summary += fmt::format(
+        " Frames were dropped in {} of the {} trials shown on a display ({} frames in all).",
+        t.trialsWithDrops, t.measuredTrials, t.droppedFrames);
   if (t.measured < int(data.sessionQuality.size()))
-    summary += fmt::format(" {} sessions have no measured flips (simulated observers show nothing).",
-                           int(data.sessionQuality.size()) - t.measured);
-  doc.paragraph(summary +
-                " Runs: the start and each resume. Late: the worst flip, measured minus intended. Early input: "
-                "presses made before their screen accepted input, which did not act (docs/display.md).");
-  doc.table({"participant", "session", "status", "trials", "runs", "refresh", "dropped frames", "late", "time-outs",
-             "focus lost", "Escape", "early input"},
+    summary +=
+        fmt::format(" {} sessions have no measured flips (simulated observers show nothing).",
+                    int(data.sessionQuality.size()) - t.measured);
+  doc.paragraph(
+      summary +
+      " Runs: the start and each resume. Late: the worst flip, measured minus intended. Early "
+      "input: "
+      "presses made before their screen accepted input, which did not act (docs/display.md).");
+  doc.table({"participant", "session", "status", "trials", "runs", "refresh", "dropped frames",
+             "late", "time-outs", "focus lost", "Escape", "early input"},
             rows);
   std::vector<std::string> displays;
   for (const SessionQuality& q : data.sessionQuality)
     if (!q.display.empty())
-      displays.push_back(fmt::format("{} session {}: {}", q.participant, q.sessionNumber, q.display));
+      displays.push_back(
+          fmt::format("{} session {}: {}", q.participant, q.sessionNumber, q.display));
   if (!displays.empty()) {
     doc.paragraph("Each session's display, as it recorded it at its last start or resume:");
     doc.list(displays);
@@ -569,7 +659,8 @@ void sessionSection(const TidyData& data, ReportDocument& doc, TableWriter& tabl
 
 }  // namespace
 
-ReportFiles writeReport(const StudyAnalysis& a, const fs::path& folder, const ReportOptions& options) {
+ReportFiles writeReport(const StudyAnalysis& a, const fs::path& folder,
+                        const ReportOptions& options) {
   ReportFiles files;
   core::createDirectories(folder);
   if (options.figures) core::createDirectories(folder / "figures");
@@ -585,24 +676,28 @@ ReportFiles writeReport(const StudyAnalysis& a, const fs::path& folder, const Re
   }
 
   ReportDocument doc;
-  doc.title = options.title.empty() ? "Analysis of " + (a.data.protocolName.empty() ? std::string("a study")
-                                                                                      : a.data.protocolName)
-                                    : options.title;
+  doc.title = options.title.empty()
+                  ? "Analysis of " +
+                        (a.data.protocolName.empty() ? std::string("a study") : a.data.protocolName)
+                  : options.title;
   doc.heading("Data");
   std::vector<std::string> facts;
   if (!a.data.source.empty()) facts.push_back("source: " + a.data.source);
   if (!a.data.protocolHash.empty()) facts.push_back("protocol hash: " + a.data.protocolHash);
   facts.push_back(fmt::format("participants analysed: {}", a.data.participants().size()));
   if (a.data.simulatedSessions > 0)
-    facts.push_back(fmt::format("SIMULATED DATA: {} of {} sessions were answered by simulated observers ({}), not "
-                                "by people; the numbers check the pipeline, they say nothing about perception",
-                                a.data.simulatedSessions, a.data.sessions, fmt::join(a.data.observerModels, ", ")));
+    facts.push_back(fmt::format(
+        "SIMULATED DATA: {} of {} sessions were answered by simulated observers ({}), not "
+        "by people; the numbers check the pipeline, they say nothing about perception",
+        a.data.simulatedSessions, a.data.sessions, fmt::join(a.data.observerModels, ", ")));
   if (a.ratings)
-    facts.push_back(fmt::format("ratings: {} on {} scales ({}) for {} stimuli", a.data.ratings.size(),
-                                a.ratings->means.scales.size(), fmt::join(a.ratings->means.scales, ", "),
+    facts.push_back(fmt::format("ratings: {} on {} scales ({}) for {} stimuli",
+                                a.data.ratings.size(), a.ratings->means.scales.size(),
+                                fmt::join(a.ratings->means.scales, ", "),
                                 a.ratings->means.stimuli.size()));
   if (a.choices) facts.push_back(fmt::format("2AFC choices: {}", a.data.choices.size()));
-  facts.push_back(std::string("normalisation per participant and scale: ") + toString(a.options.normalization));
+  facts.push_back(std::string("normalisation per participant and scale: ") +
+                  toString(a.options.normalization));
   facts.push_back(fmt::format("seed of every bootstrap: {}", a.options.seed));
   facts.push_back("software: apparatus " + std::string(core::softwareVersion()));
   doc.list(facts);
@@ -618,8 +713,9 @@ ReportFiles writeReport(const StudyAnalysis& a, const fs::path& folder, const Re
   std::vector<std::string> tableNames;
   for (const auto& t : files.tables) tableNames.push_back(t.filename().string());
   doc.heading("Files");
-  doc.paragraph(fmt::format("Tables beside this report: {}. Figures are in figures/ as PNG and SVG.",
-                            fmt::join(tableNames, ", ")));
+  doc.paragraph(
+      fmt::format("Tables beside this report: {}. Figures are in figures/ as PNG and SVG.",
+                  fmt::join(tableNames, ", ")));
 
   files.markdown = folder / "report.md";
   core::writeFileAtomic(files.markdown, renderMarkdown(doc));
@@ -632,20 +728,23 @@ std::string headline(const StudyAnalysis& a) {
   std::string out;
   const auto participants = a.data.participants();
   out += fmt::format("{}: {} participants analysed ({} excluded)\n",
-                     a.data.protocolName.empty() ? std::string("study") : a.data.protocolName, participants.size(),
-                     a.exclusions.participants.size());
+                     a.data.protocolName.empty() ? std::string("study") : a.data.protocolName,
+                     participants.size(), a.exclusions.participants.size());
   if (a.data.simulatedSessions > 0)
-    out += fmt::format("  simulated participants: {} of {} sessions were answered by simulated observers ({})\n",
-                       a.data.simulatedSessions, a.data.sessions, fmt::join(a.data.observerModels, ", "));
+    out += fmt::format(
+        "  simulated participants: {} of {} sessions were answered by simulated observers ({})\n",
+        a.data.simulatedSessions, a.data.sessions, fmt::join(a.data.observerModels, ", "));
   if (a.ratings) {
     const auto& r = *a.ratings;
-    out += fmt::format("  ratings: {} on {} scales, {} stimuli\n", a.data.ratings.size(), r.means.scales.size(),
-                       r.means.stimuli.size());
+    out += fmt::format("  ratings: {} on {} scales, {} stimuli\n", a.data.ratings.size(),
+                       r.means.scales.size(), r.means.stimuli.size());
     if (r.pca && r.pca->eigenvalues.size() >= 2)
-      out += fmt::format("  PC1 + PC2 explain {} of the variance of the mean ratings (PC1 {}, PC2 {})\n",
-                         percent(r.pca->explainedVarianceRatio(0) + r.pca->explainedVarianceRatio(1)),
-                         percent(r.pca->explainedVarianceRatio(0)), percent(r.pca->explainedVarianceRatio(1)));
-    std::vector<std::string> order{"halo_energy", "excess_kurtosis", "hunter_2", "hunter_5", "hunter_20"};
+      out += fmt::format(
+          "  PC1 + PC2 explain {} of the variance of the mean ratings (PC1 {}, PC2 {})\n",
+          percent(r.pca->explainedVarianceRatio(0) + r.pca->explainedVarianceRatio(1)),
+          percent(r.pca->explainedVarianceRatio(0)), percent(r.pca->explainedVarianceRatio(1)));
+    std::vector<std::string> order{"halo_energy", "excess_kurtosis", "hunter_2", "hunter_5",
+                                   "hunter_20"};
     for (const auto& name : r.correlates.names)
       if (std::find(order.begin(), order.end(), name) == order.end()) order.push_back(name);
     std::size_t width = 0;
@@ -653,26 +752,28 @@ std::string headline(const StudyAnalysis& a) {
     for (const auto& name : order) {
       const Correlation* c = findCorrelation(r, name, r.focusScale);
       if (!c) continue;
-      out += fmt::format("  {} vs {:<{}}  r = {:>5}  {}  rho = {:>5}\n", r.focusScale, name, width, num(c->pearson, 2),
-                         interval(c->pearsonCi), num(c->spearman, 2));
+      out += fmt::format("  {} vs {:<{}}  r = {:>5}  {}  rho = {:>5}\n", r.focusScale, name, width,
+                         num(c->pearson, 2), interval(c->pearsonCi), num(c->spearman, 2));
     }
   }
   if (a.choices) {
     const auto& c = *a.choices;
     for (const auto& p : c.percentCorrect)
       if (p.participant == kAllParticipants && p.condition.empty())
-        out += fmt::format("  2AFC: {} correct [{}, {}] over {} choices\n", percent(p.proportion), percent(p.ci.low),
-                           percent(p.ci.high), p.trials);
+        out += fmt::format("  2AFC: {} correct [{}, {}] over {} choices\n", percent(p.proportion),
+                           percent(p.ci.low), percent(p.ci.high), p.trials);
     if (const PsychometricFit* f = findFit(c, kAllParticipants, c.family); f && f->ok)
-      out += fmt::format("  psychometric ({}): threshold {} {}, slope {} {}, lapse {}\n", toString(f->family),
-                         num(f->threshold), interval(f->thresholdCi, 3), num(f->slope, 2), interval(f->slopeCi, 2),
-                         num(f->lapse));
+      out += fmt::format("  psychometric ({}): threshold {} {}, slope {} {}, lapse {}\n",
+                         toString(f->family), num(f->threshold), interval(f->thresholdCi, 3),
+                         num(f->slope, 2), interval(f->slopeCi, 2), num(f->lapse));
   }
   if (!a.data.sessionQuality.empty()) {
     const SessionTotals t = sessionTotals(a.data.sessionQuality);
-    out += fmt::format("  sessions: {}, {} trials answered", a.data.sessionQuality.size(), t.trials);
+    out +=
+        fmt::format("  sessions: {}, {} trials answered", a.data.sessionQuality.size(), t.trials);
     if (t.measured > 0)
-      out += fmt::format("; trials with dropped frames: {}; early presses: {}", t.trialsWithDrops, t.earlyInputs);
+      out += fmt::format("; trials with dropped frames: {}; early presses: {}", t.trialsWithDrops,
+                         t.earlyInputs);
     out += "\n";
   }
   for (const auto& n : a.notes) out += "  note: " + n + "\n";

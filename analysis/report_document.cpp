@@ -28,7 +28,8 @@ void ReportDocument::list(std::vector<std::string> items) {
   blocks.push_back(std::move(b));
 }
 
-void ReportDocument::table(std::vector<std::string> header, std::vector<std::vector<std::string>> rows) {
+void ReportDocument::table(std::vector<std::string> header,
+                           std::vector<std::vector<std::string>> rows) {
   ReportBlock b;
   b.kind = ReportBlock::Kind::Table;
   b.header = std::move(header);
@@ -45,12 +46,14 @@ void ReportDocument::figure(std::filesystem::path image, std::string caption) {
 }
 
 std::string base64Encode(std::string_view bytes) {
-  static constexpr char kAlphabet[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  static constexpr char kAlphabet[] =
+      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
   std::string out;
   out.reserve((bytes.size() + 2) / 3 * 4);
   std::size_t i = 0;
   for (; i + 2 < bytes.size(); i += 3) {
-    unsigned v = (unsigned char)bytes[i] << 16 | (unsigned char)bytes[i + 1] << 8 | (unsigned char)bytes[i + 2];
+    unsigned v = (unsigned char)bytes[i] << 16 | (unsigned char)bytes[i + 1] << 8 |
+                 (unsigned char)bytes[i + 2];
     out += kAlphabet[v >> 18 & 63];
     out += kAlphabet[v >> 12 & 63];
     out += kAlphabet[v >> 6 & 63];
@@ -105,7 +108,9 @@ std::string renderMarkdown(const ReportDocument& doc) {
   std::string out = "# " + doc.title + "\n\n";
   for (const auto& b : doc.blocks) {
     switch (b.kind) {
-      case ReportBlock::Kind::Heading: out += std::string(std::size_t(b.level), '#') + " " + b.text + "\n\n"; break;
+      case ReportBlock::Kind::Heading:
+        out += std::string(std::size_t(b.level), '#') + " " + b.text + "\n\n";
+        break;
       case ReportBlock::Kind::Paragraph: out += b.text + "\n\n"; break;
       case ReportBlock::Kind::List:
         for (const auto& item : b.items) out += "- " + item + "\n";
@@ -126,7 +131,8 @@ std::string renderMarkdown(const ReportDocument& doc) {
         break;
       }
       case ReportBlock::Kind::Figure:
-        out += fmt::format("![{}]({})\n\n*{}*\n\n", markdownCell(altText(b.text)), b.image.generic_string(), b.text);
+        out += fmt::format("![{}]({})\n\n*{}*\n\n", markdownCell(altText(b.text)),
+                           b.image.generic_string(), b.text);
         break;
     }
   }
@@ -185,11 +191,13 @@ figcaption { font-size: .9em; color: #333; margin-top: .4em; }
         try {
           img = core::readFile(folder / b.image, std::size_t(64) << 20);
         } catch (const std::exception&) {
-          out += "<p class=\"missing\">figure " + htmlEscape(b.image.generic_string()) + " is missing</p>\n";
+          out += "<p class=\"missing\">figure " + htmlEscape(b.image.generic_string()) +
+                 " is missing</p>\n";
           break;
         }
-        out += "<figure><img alt=\"" + htmlEscape(altText(b.text)) + "\" src=\"data:image/png;base64," + base64Encode(img) +
-               "\"><figcaption>" + htmlEscape(b.text) + "</figcaption></figure>\n";
+        out += "<figure><img alt=\"" + htmlEscape(altText(b.text)) +
+               "\" src=\"data:image/png;base64," + base64Encode(img) + "\"><figcaption>" +
+               htmlEscape(b.text) + "</figcaption></figure>\n";
         break;
       }
     }

@@ -12,7 +12,8 @@
 
 namespace apparatus::analysis {
 
-std::pair<std::string, std::string> mapAxes(const TidyData& data, const std::string& x, const std::string& y) {
+std::pair<std::string, std::string> mapAxes(const TidyData& data, const std::string& x,
+                                            const std::string& y) {
   std::vector<std::string> candidates;
   for (const auto& name : data.spaceNames()) {
     std::set<double> levels;
@@ -27,9 +28,11 @@ std::pair<std::string, std::string> mapAxes(const TidyData& data, const std::str
   };
   for (const auto& name : {x, y})
     if (!name.empty() && !known(name))
-      throw core::Error("analysis.bad-option", fmt::format("no stimulus has a parameter '{}'", name), {},
-                        candidates.empty() ? std::string("the stimulus space has no numeric variables")
-                                           : "space variables: " + fmt::format("{}", fmt::join(candidates, ", ")));
+      throw core::Error("analysis.bad-option",
+                        fmt::format("no stimulus has a parameter '{}'", name), {},
+                        candidates.empty()
+                            ? std::string("the stimulus space has no numeric variables")
+                            : "space variables: " + fmt::format("{}", fmt::join(candidates, ", ")));
   std::string ax = x, ay = y;
   for (const auto& c : candidates) {
     if (ax.empty() && c != ay) ax = c;
@@ -39,13 +42,15 @@ std::pair<std::string, std::string> mapAxes(const TidyData& data, const std::str
   return {ax, ay};
 }
 
-const Correlation* findCorrelation(const RatingResults& r, const std::string& correlate, const std::string& scale) {
+const Correlation* findCorrelation(const RatingResults& r, const std::string& correlate,
+                                   const std::string& scale) {
   for (const auto& c : r.correlations)
     if (c.correlate == correlate && c.scale == scale) return &c;
   return nullptr;
 }
 
-const PsychometricFit* findFit(const ChoiceResults& c, const std::string& participant, PsychometricFamily family) {
+const PsychometricFit* findFit(const ChoiceResults& c, const std::string& participant,
+                               PsychometricFamily family) {
   for (const auto& f : c.fits)
     if (f.participant == participant && f.fit.family == family) return &f.fit;
   return nullptr;
@@ -53,8 +58,8 @@ const PsychometricFit* findFit(const ChoiceResults& c, const std::string& partic
 
 namespace {
 
-RatingResults analyzeRatings(const TidyData& data, const AnalysisOptions& options, const CorrelateProvider& provider,
-                             std::vector<std::string>& notes) {
+RatingResults analyzeRatings(const TidyData& data, const AnalysisOptions& options,
+                             const CorrelateProvider& provider, std::vector<std::string>& notes) {
   RatingResults r;
   // The rated stimuli, in the stimulus table's order (a database may hold other sets too).
   std::set<std::string> rated;
@@ -73,7 +78,8 @@ RatingResults analyzeRatings(const TidyData& data, const AnalysisOptions& option
   try {
     r.pca = principalComponents(r.means.mean, r.means.scales, r.means.stimuli, options.pcaMatrix);
     for (const auto& v : r.pca->droppedVariables)
-      notes.push_back(fmt::format("scale '{}' has the same mean rating for every stimulus and is left out of the PCA", v));
+      notes.push_back(fmt::format(
+          "scale '{}' has the same mean rating for every stimulus and is left out of the PCA", v));
   } catch (const core::Error& e) {
     r.pcaProblem = e.message();
     notes.push_back("no PCA: " + e.message());
@@ -84,37 +90,43 @@ RatingResults analyzeRatings(const TidyData& data, const AnalysisOptions& option
       if (s == "hazy") r.focusScale = s;
     if (r.focusScale.empty() && !cube.scales.empty()) r.focusScale = cube.scales.front();
   } else if (cube.scaleIndex(r.focusScale) < 0) {
-    throw core::Error("analysis.bad-option", fmt::format("the study has no scale '{}'", r.focusScale), {},
+    throw core::Error("analysis.bad-option",
+                      fmt::format("the study has no scale '{}'", r.focusScale), {},
                       fmt::format("scales: {}", fmt::join(cube.scales, ", ")));
   }
   r.correlates = correlateTable(data, r.means.stimuli, provider);
-  if (!r.correlates.names.empty()) r.correlations = correlateWithRatings(r.correlates, r.means, bootstrap.level);
+  if (!r.correlates.names.empty())
+    r.correlations = correlateWithRatings(r.correlates, r.means, bootstrap.level);
   else if (provider) notes.push_back("the stimuli's materials have no physical correlates");
   auto [x, y] = mapAxes(data, options.xAxis, options.yAxis);
   r.xAxis = x;
   r.yAxis = y;
-  if (x.empty()) notes.push_back("the stimulus space has fewer than two numeric variables: no maps");
+  if (x.empty())
+    notes.push_back("the stimulus space has fewer than two numeric variables: no maps");
   return r;
 }
 
-ChoiceResults analyzeChoices(const TidyData& data, const AnalysisOptions& options, std::vector<std::string>& notes) {
+ChoiceResults analyzeChoices(const TidyData& data, const AnalysisOptions& options,
+                             std::vector<std::string>& notes) {
   ChoiceResults c;
   std::set<std::string> seen;
   for (const auto& row : data.choices)
     if (seen.insert(row.participant).second) c.participants.push_back(row.participant);
   c.percentCorrect = percentCorrect(data.choices, options.psychometric.level);
   std::vector<std::string> who{kAllParticipants};
-  if (options.perParticipantFits) who.insert(who.end(), c.participants.begin(), c.participants.end());
+  if (options.perParticipantFits)
+    who.insert(who.end(), c.participants.begin(), c.participants.end());
   bool anyLevels = false, allPositive = true;
   for (const auto& row : data.choices)
     if (row.correct >= 0 && std::isfinite(row.level)) allPositive = allPositive && row.level > 0;
   c.family = options.family ? *options.family
-                            : allPositive ? PsychometricFamily::Weibull : PsychometricFamily::CumulativeGaussian;
+             : allPositive  ? PsychometricFamily::Weibull
+                            : PsychometricFamily::CumulativeGaussian;
   for (const auto& p : who) {
     std::vector<PsychometricPoint> points = psychometricPoints(data.choices, p);
     anyLevels = anyLevels || points.size() >= 2;
-    for (PsychometricFamily family :
-         {PsychometricFamily::CumulativeGaussian, PsychometricFamily::Logistic, PsychometricFamily::Weibull}) {
+    for (PsychometricFamily family : {PsychometricFamily::CumulativeGaussian,
+                                      PsychometricFamily::Logistic, PsychometricFamily::Weibull}) {
       PsychometricOptions po = options.psychometric;
       po.seed = core::deriveSeed(options.seed, "analysis/psychometric/" + p);
       c.fits.push_back({p, fitPsychometric(points, family, po)});
@@ -128,13 +140,15 @@ ChoiceResults analyzeChoices(const TidyData& data, const AnalysisOptions& option
 
 }  // namespace
 
-StudyAnalysis analyzeStudy(const TidyData& input, const AnalysisOptions& options, const CorrelateProvider& provider) {
+StudyAnalysis analyzeStudy(const TidyData& input, const AnalysisOptions& options,
+                           const CorrelateProvider& provider) {
   StudyAnalysis out;
   out.options = options;
   out.notes = input.notes;
   out.data = applyExclusions(input, options.exclusions, &out.exclusions);
   out.data.ratings = normalizeRatings(std::move(out.data.ratings), options.normalization);
-  if (!out.data.ratings.empty()) out.ratings = analyzeRatings(out.data, options, provider, out.notes);
+  if (!out.data.ratings.empty())
+    out.ratings = analyzeRatings(out.data, options, provider, out.notes);
   if (!out.data.choices.empty()) out.choices = analyzeChoices(out.data, options, out.notes);
   if (!out.ratings && !out.choices) out.notes.push_back("no responses left to analyse");
   return out;

@@ -87,9 +87,12 @@ StudyAnalysis analyzeStudy(const TidyData& data, const AnalysisOptions& options,
                            const CorrelateProvider& correlates = {});
 
 // Convenience lookups for reports and tests.
-const Correlation* findCorrelation(const RatingResults& r, const std::string& correlate, const std::string& scale);
-const PsychometricFit* findFit(const ChoiceResults& c, const std::string& participant, PsychometricFamily family);
+const Correlation* findCorrelation(const RatingResults& r, const std::string& correlate,
+                                   const std::string& scale);
+const PsychometricFit* findFit(const ChoiceResults& c, const std::string& participant,
+                               PsychometricFamily family);
 // The two map axes of a study by the rule in AnalysisOptions; empty strings when it has none.
-std::pair<std::string, std::string> mapAxes(const TidyData& data, const std::string& x, const std::string& y);
+std::pair<std::string, std::string> mapAxes(const TidyData& data, const std::string& x,
+                                            const std::string& y);
 
 }  // namespace apparatus::analysis

@@ -54,6 +54,8 @@ Eigen::VectorXd PolynomialSurface::basis(double x, double y) const {
   return out;
 }
 
-double PolynomialSurface::operator()(double x, double y) const { return basis(x, y).dot(m_coefficients); }
+double PolynomialSurface::operator()(double x, double y) const {
+  return basis(x, y).dot(m_coefficients);
+}
 
 }  // namespace apparatus::analysis

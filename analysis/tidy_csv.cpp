@@ -17,10 +17,12 @@ using nlohmann::json;
 namespace {
 
 const std::vector<std::string> kRatingColumns{"stimulus_id", "scale", "rating"};
-const std::vector<std::string> kChoiceColumns{"stimulus_first", "stimulus_second", "choice", "chosen_stimulus",
-                                              "correct", "condition", "level"};
-const std::vector<std::string> kCommonColumns{"participant_id", "session_id", "task", "trial",
-                                              "block", "repetition", "practice", "rt_ms", "dropped_frames"};
+const std::vector<std::string> kChoiceColumns{
+    "stimulus_first", "stimulus_second", "choice", "chosen_stimulus",
+    "correct",        "condition",       "level"};
+const std::vector<std::string> kCommonColumns{"participant_id", "session_id", "task",
+                                              "trial",          "block",      "repetition",
+                                              "practice",       "rt_ms",      "dropped_frames"};
 
 // A stimulus parameter and the column that holds it.
 struct ParamColumn {
@@ -71,11 +73,13 @@ std::string intField(int v) { return fmt::format("{}", v); }
 std::string droppedField(int v) { return v < 0 ? std::string(kMissing) : intField(v); }
 
 json describeParam(const ParamColumn& p, const std::string& which) {
-  std::string what = p.role == "space" ? "Coordinate of the stimulus space" : "Resolved stimulus parameter";
-  json col{{"Description", which.empty() ? fmt::format("{} '{}' of stimulus_id", what, p.name)
-                                         : fmt::format("{} '{}' of stimulus_{}", what, p.name, which)},
-           {"apparatus:role", p.role},
-           {"apparatus:parameter", p.name}};
+  std::string what =
+      p.role == "space" ? "Coordinate of the stimulus space" : "Resolved stimulus parameter";
+  json col{
+      {"Description", which.empty() ? fmt::format("{} '{}' of stimulus_id", what, p.name)
+                                    : fmt::format("{} '{}' of stimulus_{}", what, p.name, which)},
+      {"apparatus:role", p.role},
+      {"apparatus:parameter", p.name}};
   if (!which.empty()) col["apparatus:member"] = which;
   return col;
 }
@@ -113,9 +117,10 @@ TidyCsv tidyToCsv(const TidyData& data) {
   std::string csv = csvRow(header);
   std::vector<std::string> f;
   for (const auto& r : data.ratings) {
-    f = {r.participant, r.session, "rating", intField(r.trial), intField(r.block), intField(r.repetition),
-         r.practice ? "1" : "0", csvNumber(r.rtMs), droppedField(r.droppedFrames), r.stimulusId, r.scale,
-         csvNumber(r.rating)};
+    f = {r.participant,          r.session,         "rating",
+         intField(r.trial),      intField(r.block), intField(r.repetition),
+         r.practice ? "1" : "0", csvNumber(r.rtMs), droppedField(r.droppedFrames),
+         r.stimulusId,           r.scale,           csvNumber(r.rating)};
     if (hasChoices) f.insert(f.end(), kChoiceColumns.size(), kMissing);
     const StimulusInfo* s = find(r.stimulusId);
     for (const auto& p : params) f.push_back(valueOf(s, p));
@@ -123,12 +128,13 @@ TidyCsv tidyToCsv(const TidyData& data) {
     csv += csvRow(f);
   }
   for (const auto& c : data.choices) {
-    f = {c.participant, c.session, "2afc", intField(c.trial), intField(c.block), intField(c.repetition),
+    f = {c.participant,          c.session,         "2afc",
+         intField(c.trial),      intField(c.block), intField(c.repetition),
          c.practice ? "1" : "0", csvNumber(c.rtMs), droppedField(c.droppedFrames)};
     if (hasRatings) f.insert(f.end(), kRatingColumns.size(), kMissing);
     f.insert(f.end(), {c.stimulusFirst, c.stimulusSecond, intField(c.chosen), c.chosenStimulus(),
-                       c.correct < 0 ? std::string(kMissing) : intField(c.correct), c.condition.empty() ? kMissing : c.condition,
-                       csvNumber(c.level)});
+                       c.correct < 0 ? std::string(kMissing) : intField(c.correct),
+                       c.condition.empty() ? kMissing : c.condition, csvNumber(c.level)});
     if (hasRatings) f.insert(f.end(), params.size(), kMissing);
     const StimulusInfo *a = find(c.stimulusFirst), *b = find(c.stimulusSecond);
     for (const auto& p : params) f.push_back(valueOf(a, p));
@@ -138,40 +144,57 @@ TidyCsv tidyToCsv(const TidyData& data) {
 
   json side = json::object();
   side["participant_id"] = {{"Description", "Pseudonymous participant code"}};
-  side["session_id"] = {{"Description", "Session of the participant, as recorded in the study database"}};
+  side["session_id"] = {
+      {"Description", "Session of the participant, as recorded in the study database"}};
   side["task"] = {{"Description", "Kind of trial"},
-                  {"Levels", {{"rating", "one response on one rating scale"}, {"2afc", "one two-alternative forced choice"}}}};
-  side["trial"] = {{"Description", "Index of the trial in the session's plan, 0-based, practice trials included"}};
+                  {"Levels",
+                   {{"rating", "one response on one rating scale"},
+                    {"2afc", "one two-alternative forced choice"}}}};
+  side["trial"] = {{"Description",
+                    "Index of the trial in the session's plan, 0-based, practice trials included"}};
   side["block"] = {{"Description", "Block of the trial, 0-based; -1 for practice trials"}};
-  side["repetition"] = {{"Description", "Which showing of this stimulus (or pair) within the session, 1-based"}};
-  side["practice"] = {{"Description", "Whether the trial was a practice trial (left out of the analysis)"},
-                      {"Levels", {{"0", "experimental trial"}, {"1", "practice trial"}}}};
-  side["rt_ms"] = {{"Description", "Response time from stimulus onset to the response (for a rating: to "
-                                   "the confirmation of the ratings)"},
+  side["repetition"] = {
+      {"Description", "Which showing of this stimulus (or pair) within the session, 1-based"}};
+  side["practice"] = {
+      {"Description", "Whether the trial was a practice trial (left out of the analysis)"},
+      {"Levels", {{"0", "experimental trial"}, {"1", "practice trial"}}}};
+  side["rt_ms"] = {{"Description",
+                    "Response time from stimulus onset to the response (for a rating: to "
+                    "the confirmation of the ratings)"},
                    {"Units", "ms"}};
-  side["dropped_frames"] = {{"Description", "Refreshes on which the trial's stimulus frame was not shown as "
-                                            "intended (n/a: not recorded, as for data exported before it was)"}};
+  side["dropped_frames"] = {{"Description",
+                             "Refreshes on which the trial's stimulus frame was not shown as "
+                             "intended (n/a: not recorded, as for data exported before it was)"}};
   if (hasRatings) {
     json levels = json::object();
-    for (const auto& s : data.scales) levels[s.name] = fmt::format("{} (0) to {} (1)", s.left, s.right);
-    side["stimulus_id"] = {{"Description", "Stable id of the rated stimulus (as in the stimulus set's manifest)"}};
+    for (const auto& s : data.scales)
+      levels[s.name] = fmt::format("{} (0) to {} (1)", s.left, s.right);
+    side["stimulus_id"] = {
+        {"Description", "Stable id of the rated stimulus (as in the stimulus set's manifest)"}};
     side["scale"] = {{"Description", "Rating scale of this response"}, {"Levels", levels}};
-    side["rating"] = {{"Description", "Slider position: 0 at the scale's left label, 1 at its right label"},
-                      {"Units", "arbitrary"}};
+    side["rating"] = {
+        {"Description", "Slider position: 0 at the scale's left label, 1 at its right label"},
+        {"Units", "arbitrary"}};
   }
   if (hasChoices) {
-    side["stimulus_first"] = {{"Description", "Stimulus shown on the left (side by side) or first (sequential)"}};
-    side["stimulus_second"] = {{"Description", "Stimulus shown on the right (side by side) or second (sequential)"}};
-    side["choice"] = {{"Description", data.question.empty() ? "The participant's choice"
-                                                             : "The participant's answer to: " + data.question},
-                      {"Levels", {{"0", "first (left)"}, {"1", "second (right)"}}}};
+    side["stimulus_first"] = {
+        {"Description", "Stimulus shown on the left (side by side) or first (sequential)"}};
+    side["stimulus_second"] = {
+        {"Description", "Stimulus shown on the right (side by side) or second (sequential)"}};
+    side["choice"] = {
+        {"Description", data.question.empty() ? "The participant's choice"
+                                              : "The participant's answer to: " + data.question},
+        {"Levels", {{"0", "first (left)"}, {"1", "second (right)"}}}};
     side["chosen_stimulus"] = {{"Description", "Id of the chosen stimulus"}};
-    side["correct"] = {{"Description", "Whether the choice is the expected one (n/a when the protocol defines none)"},
-                       {"Levels", {{"0", "not the expected stimulus"}, {"1", "the expected stimulus"}}}};
+    side["correct"] = {
+        {"Description",
+         "Whether the choice is the expected one (n/a when the protocol defines none)"},
+        {"Levels", {{"0", "not the expected stimulus"}, {"1", "the expected stimulus"}}}};
     side["condition"] = {{"Description", "Condition the trial belongs to"}};
-    side["level"] = {{"Description", data.levelName.empty()
-                                         ? "Value of the condition variable"
-                                         : fmt::format("Value of '{}', the condition variable", data.levelName)}};
+    side["level"] = {{"Description",
+                      data.levelName.empty()
+                          ? "Value of the condition variable"
+                          : fmt::format("Value of '{}', the condition variable", data.levelName)}};
   }
   for (std::size_t i = 0; i < params.size(); ++i) {
     if (hasRatings) side[ratingParamCols[i]] = describeParam(params[i], "");
@@ -181,7 +204,8 @@ TidyCsv tidyToCsv(const TidyData& data) {
     }
   }
   json scales = json::array();
-  for (const auto& s : data.scales) scales.push_back({{"name", s.name}, {"left", s.left}, {"right", s.right}});
+  for (const auto& s : data.scales)
+    scales.push_back({{"name", s.name}, {"left", s.left}, {"right", s.right}});
   json order = json::array();
   for (const auto& s : data.stimuli) order.push_back(s.id);
   side["apparatus:dataset"] = {{"format", "apparatus tidy table"},
@@ -207,7 +231,8 @@ TidyData tidyFromCsv(const std::string& text, const json& side, const std::strin
     throw core::Error("csv.not-tidy", what, core::FileLoc{file, 0, 0},
                       "the file and its .json sidecar must come from `apparatus export`");
   };
-  if (!side.is_object() || !side.contains("apparatus:dataset")) fail("the sidecar has no apparatus:dataset entry");
+  if (!side.is_object() || !side.contains("apparatus:dataset"))
+    fail("the sidecar has no apparatus:dataset entry");
   try {
     const json& d = side.at("apparatus:dataset");
     data.protocolName = d.value("protocol", "");
@@ -217,9 +242,12 @@ TidyData tidyFromCsv(const std::string& text, const json& side, const std::strin
     data.levelName = d.value("level_name", "");
     data.sessions = d.value("sessions", 0);
     data.simulatedSessions = d.value("simulated_sessions", 0);
-    if (d.contains("observer_models")) data.observerModels = d.at("observer_models").get<std::vector<std::string>>();
-    for (const auto& s : d.at("scales")) data.scales.push_back({s.at("name"), s.at("left"), s.at("right")});
-    for (const auto& id : d.at("stimulus_order")) data.stimuli.push_back({id.get<std::string>(), {}, {}, {}});
+    if (d.contains("observer_models"))
+      data.observerModels = d.at("observer_models").get<std::vector<std::string>>();
+    for (const auto& s : d.at("scales"))
+      data.scales.push_back({s.at("name"), s.at("left"), s.at("right")});
+    for (const auto& id : d.at("stimulus_order"))
+      data.stimuli.push_back({id.get<std::string>(), {}, {}, {}});
   } catch (const json::exception& e) {
     fail(std::string("the sidecar's apparatus:dataset entry is malformed: ") + e.what());
   }
@@ -229,13 +257,15 @@ TidyData tidyFromCsv(const std::string& text, const json& side, const std::strin
     return std::size_t(c);
   };
   auto optionalCol = [&](const std::string& name) { return table.column(name); };
-  std::size_t cParticipant = col("participant_id"), cSession = col("session_id"), cTask = col("task"),
-              cTrial = col("trial"), cBlock = col("block"), cRep = col("repetition"), cPractice = col("practice"),
-              cRt = col("rt_ms");
+  std::size_t cParticipant = col("participant_id"), cSession = col("session_id"),
+              cTask = col("task"), cTrial = col("trial"), cBlock = col("block"),
+              cRep = col("repetition"), cPractice = col("practice"), cRt = col("rt_ms");
   const int cDropped = optionalCol("dropped_frames");  // absent from exports made before it was
-  int cStim = optionalCol("stimulus_id"), cScale = optionalCol("scale"), cRating = optionalCol("rating");
-  int cFirst = optionalCol("stimulus_first"), cSecond = optionalCol("stimulus_second"), cChoice = optionalCol("choice"),
-      cCorrect = optionalCol("correct"), cCondition = optionalCol("condition"), cLevel = optionalCol("level");
+  int cStim = optionalCol("stimulus_id"), cScale = optionalCol("scale"),
+      cRating = optionalCol("rating");
+  int cFirst = optionalCol("stimulus_first"), cSecond = optionalCol("stimulus_second"),
+      cChoice = optionalCol("choice"), cCorrect = optionalCol("correct"),
+      cCondition = optionalCol("condition"), cLevel = optionalCol("level");
 
   // Parameter columns, by the sidecar's roles; the space order is the column order.
   struct Param {
@@ -246,12 +276,12 @@ TidyData tidyFromCsv(const std::string& text, const json& side, const std::strin
   for (std::size_t c = 0; c < table.header.size(); ++c) {
     auto it = side.find(table.header[c]);
     if (it == side.end() || !it->is_object() || !it->contains("apparatus:role")) continue;
-    params.push_back({c, it->value("apparatus:parameter", table.header[c]), it->value("apparatus:role", ""),
-                      it->value("apparatus:member", "")});
+    params.push_back({c, it->value("apparatus:parameter", table.header[c]),
+                      it->value("apparatus:role", ""), it->value("apparatus:member", "")});
   }
   std::map<std::string, StimulusInfo> stimuli;
-  auto record = [&](const std::vector<std::string>& row, const std::string& id, const std::string& member,
-                    std::size_t r) {
+  auto record = [&](const std::vector<std::string>& row, const std::string& id,
+                    const std::string& member, std::size_t r) {
     if (id.empty() || id == kMissing || stimuli.count(id)) return;
     StimulusInfo s;
     s.id = id;
@@ -259,16 +289,20 @@ TidyData tidyFromCsv(const std::string& text, const json& side, const std::strin
       if (p.member != member) continue;
       const std::string& v = row[p.column];
       if (v == kMissing) continue;
-      if (p.role == "space") s.space.emplace_back(p.name, csvParseNumber(v, file, r, table.header[p.column]));
-      else if (p.role == "parameter") s.numeric[p.name] = csvParseNumber(v, file, r, table.header[p.column]);
-      else if (p.role == "text-parameter") s.text[p.name] = v;
+      if (p.role == "space")
+        s.space.emplace_back(p.name, csvParseNumber(v, file, r, table.header[p.column]));
+      else if (p.role == "parameter")
+        s.numeric[p.name] = csvParseNumber(v, file, r, table.header[p.column]);
+      else if (p.role == "text-parameter")
+        s.text[p.name] = v;
     }
     stimuli[id] = std::move(s);
   };
   auto integer = [&](const std::string& v, std::size_t r, std::size_t c) {
     double x = csvParseNumber(v, file, r, table.header[c]);
     if (!std::isfinite(x) || x != std::floor(x))
-      throw core::Error("csv.bad-number", fmt::format("'{}' in column {} is not an integer", v, table.header[c]),
+      throw core::Error("csv.bad-number",
+                        fmt::format("'{}' in column {} is not an integer", v, table.header[c]),
                         core::FileLoc{file, int(r) + 2, 0});
     return int(x);
   };
@@ -280,7 +314,8 @@ TidyData tidyFromCsv(const std::string& text, const json& side, const std::strin
     const auto& row = table.rows[r];
     const std::string& task = row[cTask];
     if (task == "rating") {
-      if (cStim < 0 || cScale < 0 || cRating < 0) fail("rating rows need stimulus_id, scale and rating columns");
+      if (cStim < 0 || cScale < 0 || cRating < 0)
+        fail("rating rows need stimulus_id, scale and rating columns");
       RatingRow x;
       x.participant = row[cParticipant];
       x.session = row[cSession];
@@ -296,7 +331,8 @@ TidyData tidyFromCsv(const std::string& text, const json& side, const std::strin
       record(row, x.stimulusId, "", r);
       data.ratings.push_back(std::move(x));
     } else if (task == "2afc") {
-      if (cFirst < 0 || cSecond < 0 || cChoice < 0) fail("2afc rows need stimulus_first, stimulus_second and choice");
+      if (cFirst < 0 || cSecond < 0 || cChoice < 0)
+        fail("2afc rows need stimulus_first, stimulus_second and choice");
       ChoiceRow x;
       x.participant = row[cParticipant];
       x.session = row[cSession];
@@ -312,14 +348,16 @@ TidyData tidyFromCsv(const std::string& text, const json& side, const std::strin
       x.correct = cCorrect < 0 || row[std::size_t(cCorrect)] == kMissing
                       ? -1
                       : integer(row[std::size_t(cCorrect)], r, std::size_t(cCorrect));
-      x.condition = cCondition < 0 || row[std::size_t(cCondition)] == kMissing ? "" : row[std::size_t(cCondition)];
+      x.condition = cCondition < 0 || row[std::size_t(cCondition)] == kMissing
+                        ? ""
+                        : row[std::size_t(cCondition)];
       x.level = cLevel < 0 ? kNaN : csvParseNumber(row[std::size_t(cLevel)], file, r, "level");
       record(row, x.stimulusFirst, "first", r);
       record(row, x.stimulusSecond, "second", r);
       data.choices.push_back(std::move(x));
     } else {
-      throw core::Error("csv.not-tidy", fmt::format("unknown task '{}'", task), core::FileLoc{file, int(r) + 2, 0},
-                        "task is 'rating' or '2afc'");
+      throw core::Error("csv.not-tidy", fmt::format("unknown task '{}'", task),
+                        core::FileLoc{file, int(r) + 2, 0}, "task is 'rating' or '2afc'");
     }
   }
   // Stimuli in the recorded order; those without a row are dropped.

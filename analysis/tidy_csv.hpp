@@ -32,7 +32,8 @@ struct TidyCsv {
 };
 
 TidyCsv tidyToCsv(const TidyData& data);
-TidyData tidyFromCsv(const std::string& csv, const nlohmann::json& sidecar, const std::string& file);
+TidyData tidyFromCsv(const std::string& csv, const nlohmann::json& sidecar,
+                     const std::string& file);
 
 // The sidecar's path for a CSV: "data.csv" -> "data.json".
 std::filesystem::path sidecarPath(const std::filesystem::path& csvFile);

@@ -32,7 +32,8 @@ struct PercentCorrect {
 
 // Per participant and condition, per participant over all conditions, and the same pooled
 // over participants; in order of first appearance.
-std::vector<PercentCorrect> percentCorrect(const std::vector<ChoiceRow>& choices, double level = 0.95);
+std::vector<PercentCorrect> percentCorrect(const std::vector<ChoiceRow>& choices,
+                                           double level = 0.95);
 
 // Points (level, trials, correct) of one participant (or kAllParticipants) for a fit; rows
 // without a finite level are left out.

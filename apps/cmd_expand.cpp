@@ -15,7 +15,8 @@ namespace apparatus::apps {
 namespace {
 
 // Leaves of a JSON object as "a.b.c" -> value text (lists by index: "layers.0.seed").
-void flatten(const nlohmann::json& j, const std::string& prefix, std::map<std::string, std::string>& out) {
+void flatten(const nlohmann::json& j, const std::string& prefix,
+             std::map<std::string, std::string>& out) {
   if (j.is_object()) {
     for (auto it = j.begin(); it != j.end(); ++it)
       flatten(it.value(), prefix.empty() ? it.key() : prefix + "." + it.key(), out);
@@ -49,15 +50,17 @@ void addExpandCommand(CLI::App& app) {
     bool allowOutside = false;
   };
   auto options = std::make_shared<Options>();
-  CLI::App* cmd = app.add_subcommand("expand", "List every stimulus of a protocol: id, then its parameters");
+  CLI::App* cmd =
+      app.add_subcommand("expand", "List every stimulus of a protocol: id, then its parameters");
   cmd->add_option("FILE", options->file, "Protocol file (.yaml)")->required();
   cmd->add_option("--format", options->format, "csv (one row per stimulus) or json")
       ->check(CLI::IsMember({"csv", "json"}));
   cmd->add_flag("--allow-outside-paths", options->allowOutside,
                 "Let file references leave the protocol's folder and assets/");
-  cmd->footer("CSV columns: stimulus_id, the space variables, the defined values, seed, then every\n"
-              "resolved parameter as a dotted name (material.k_n, render.size.0, ...).\n"
-              "Example:\n  apparatus expand protocols/hazy-gloss-rating.yaml --format csv");
+  cmd->footer(
+      "CSV columns: stimulus_id, the space variables, the defined values, seed, then every\n"
+      "resolved parameter as a dotted name (material.k_n, render.size.0, ...).\n"
+      "Example:\n  apparatus expand protocols/hazy-gloss-rating.yaml --format csv");
   cmd->callback([options] {
     protocols::LoadOptions load;
     load.allowOutsidePaths = options->allowOutside;
@@ -103,10 +106,11 @@ void addExpandCommand(CLI::App& app) {
       std::vector<std::string> row{csvField(s.id)};
       for (const auto& v : p.stimuli.space.variables) {
         auto label = s.labels.find(v.name);
-        row.push_back(csvField(label != s.labels.end() ? label->second
-                                                       : protocols::formatNumber(s.space.at(v.name))));
+        row.push_back(csvField(
+            label != s.labels.end() ? label->second : protocols::formatNumber(s.space.at(v.name))));
       }
-      for (const auto& d : p.stimuli.definitions) row.push_back(protocols::formatNumber(s.derived.at(d.name)));
+      for (const auto& d : p.stimuli.definitions)
+        row.push_back(protocols::formatNumber(s.derived.at(d.name)));
       row.push_back(fmt::format("{}", s.seed));
       for (const auto& k : paramColumns) {
         auto it = params.find(k);

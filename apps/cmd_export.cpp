@@ -19,16 +19,21 @@ void addExportCommand(CLI::App& app) {
     std::string manifest;
   };
   auto o = std::make_shared<Options>();
-  CLI::App* cmd = app.add_subcommand(
-      "export", "Write a study's responses as one tidy CSV table with a JSON sidecar describing every column");
+  CLI::App* cmd = app.add_subcommand("export",
+                                     "Write a study's responses as one tidy CSV table with a JSON "
+                                     "sidecar describing every column");
   cmd->add_option("DATABASE", o->database, "Study database written by `apparatus run`")->required();
   cmd->add_option("--format", o->format, "Output format (csv)")->capture_default_str();
-  cmd->add_option("-o,--output", o->output, "The CSV file; the sidecar is written beside it with .json")->required();
+  cmd->add_option("-o,--output", o->output,
+                  "The CSV file; the sidecar is written beside it with .json")
+      ->required();
   cmd->add_option("--protocol", o->protocol, "Only the sessions of this protocol (default: all)");
-  cmd->add_option("--manifest", o->manifest,
-                  "Stimulus parameters from this manifest.json instead of expanding the stored protocol");
-  cmd->footer("Example:\n  apparatus export out/demo/study.sqlite --format csv -o out/demo/study.csv\n"
-              "  (R: read.csv(\"study.csv\", na.strings = \"n/a\"); pandas: pd.read_csv(\"study.csv\"))");
+  cmd->add_option(
+      "--manifest", o->manifest,
+      "Stimulus parameters from this manifest.json instead of expanding the stored protocol");
+  cmd->footer(
+      "Example:\n  apparatus export out/demo/study.sqlite --format csv -o out/demo/study.csv\n"
+      "  (R: read.csv(\"study.csv\", na.strings = \"n/a\"); pandas: pd.read_csv(\"study.csv\"))");
   cmd->callback([o] {
     if (o->format != "csv")
       throw core::Error("export.bad-format", "unknown --format '" + o->format + "'", {},

@@ -37,18 +37,25 @@ void addGenerateCommand(CLI::App& app) {
     int jobs = 1, threads = 0;
   };
   auto o = std::make_shared<Options>();
-  CLI::App* cmd = app.add_subcommand("generate", "Render or manipulate every stimulus of a protocol, with a manifest and a contact sheet");
+  CLI::App* cmd = app.add_subcommand(
+      "generate",
+      "Render or manipulate every stimulus of a protocol, with a manifest and a contact sheet");
   cmd->add_option("PROTOCOL", o->protocol, "Protocol file (YAML)")->required();
   cmd->add_option("--out,-o", o->out, "Stimulus-set folder (created if needed)")->required();
-  cmd->add_flag("--preview", o->preview, "Quarter size, a few frames, few samples: for fast iteration");
+  cmd->add_flag("--preview", o->preview,
+                "Quarter size, a few frames, few samples: for fast iteration");
   cmd->add_option("--jobs,-j", o->jobs, "Stimuli made at the same time")->check(CLI::Range(1, 256));
-  cmd->add_option("--threads", o->threads, "Render threads in all (default: all cores)")->check(CLI::Range(0, 1024));
-  cmd->add_option("--shard", o->shard, "Make only shard I of N (I/N, 1-based), for a cluster job array");
+  cmd->add_option("--threads", o->threads, "Render threads in all (default: all cores)")
+      ->check(CLI::Range(0, 1024));
+  cmd->add_option("--shard", o->shard,
+                  "Make only shard I of N (I/N, 1-based), for a cluster job array");
   cmd->add_flag("--no-contact-sheet", o->noSheet, "Do not write contact-sheet.png");
-  cmd->add_flag("--allow-outside-paths", o->allowOutside, "Let the protocol name files outside its folder and assets/");
-  cmd->footer("Example:\n  apparatus generate protocols/hazy-gloss-rating.yaml --out out/hazy --preview\n"
-              "Re-running skips every stimulus whose files match the manifest; `apparatus verify DIR`\n"
-              "re-hashes a set.");
+  cmd->add_flag("--allow-outside-paths", o->allowOutside,
+                "Let the protocol name files outside its folder and assets/");
+  cmd->footer(
+      "Example:\n  apparatus generate protocols/hazy-gloss-rating.yaml --out out/hazy --preview\n"
+      "Re-running skips every stimulus whose files match the manifest; `apparatus verify DIR`\n"
+      "re-hashes a set.");
   cmd->callback([o] {
     protocols::LoadOptions load;
     load.allowOutsidePaths = o->allowOutside;
@@ -61,15 +68,20 @@ void addGenerateCommand(CLI::App& app) {
     options.contactSheet = !o->noSheet;
     if (!o->shard.empty()) options.shard = parseShard(o->shard);
     stimuli::GenerateReport r = stimuli::generateSet(protocol, options);
-    fmt::print("{}: {} stimuli{}: {} made ({} frames), {} already complete, in {:.1f} s\n", protocol.name,
-               r.stimuli, options.shard.count > 1 ? fmt::format(" in shard {}/{}", options.shard.index, options.shard.count) : "",
+    fmt::print("{}: {} stimuli{}: {} made ({} frames), {} already complete, in {:.1f} s\n",
+               protocol.name, r.stimuli,
+               options.shard.count > 1
+                   ? fmt::format(" in shard {}/{}", options.shard.index, options.shard.count)
+                   : "",
                r.made, r.frames, r.kept, r.seconds);
     fmt::print("exposure {:.6g}\n", r.exposure);
     fmt::print("manifest: {}\n", r.manifest.string());
     if (!r.contactSheet.empty()) fmt::print("contact sheet: {}\n", r.contactSheet.string());
     if (!r.stale.empty())
-      fmt::print("note: {} stimuli of an earlier version of the protocol remain on disk but are no longer "
-                 "in the manifest (e.g. {})\n", r.stale.size(), r.stale.front());
+      fmt::print(
+          "note: {} stimuli of an earlier version of the protocol remain on disk but are no longer "
+          "in the manifest (e.g. {})\n",
+          r.stale.size(), r.stale.front());
   });
 }
 

@@ -42,10 +42,12 @@ void addInfoCommand(CLI::App& app) {
     bool json = false;
   };
   auto options = std::make_shared<Options>();
-  CLI::App* cmd = app.add_subcommand("info", "Print an EXR's or PNG's size, channels, bit depth and metadata");
+  CLI::App* cmd =
+      app.add_subcommand("info", "Print an EXR's or PNG's size, channels, bit depth and metadata");
   cmd->add_option("FILE", options->files, "Images to describe")->required();
   cmd->add_flag("--json", options->json, "Print JSON instead of text");
-  cmd->footer("Example:\n  apparatus info out/stimuli/alpha_w-0.2_ratio_n-0.833-3f2a/frame-000.exr");
+  cmd->footer(
+      "Example:\n  apparatus info out/stimuli/alpha_w-0.2_ratio_n-0.833-3f2a/frame-000.exr");
   cmd->callback([options] {
     nlohmann::json all = nlohmann::json::array();
     for (const auto& file : options->files) {

@@ -24,16 +24,23 @@ void addRenderCommand(CLI::App& app) {
     bool allowOutside = false;
   };
   auto o = std::make_shared<Options>();
-  CLI::App* cmd = app.add_subcommand("render", "Render one frame of one stimulus to EXR (and a tone-mapped PNG beside it)");
+  CLI::App* cmd = app.add_subcommand(
+      "render", "Render one frame of one stimulus to EXR (and a tone-mapped PNG beside it)");
   cmd->add_option("PROTOCOL", o->protocol, "Protocol file (YAML)")->required();
-  cmd->add_option("--stimulus,-s", o->stimulus, "Stimulus id (see `apparatus expand`), or its index")->required();
+  cmd->add_option("--stimulus,-s", o->stimulus,
+                  "Stimulus id (see `apparatus expand`), or its index")
+      ->required();
   cmd->add_option("--frame,-f", o->frame, "Animation frame")->check(CLI::NonNegativeNumber);
   cmd->add_option("--out,-o", o->out, "Output EXR file")->required();
   cmd->add_option("--size", o->size, "Override the size, WxH (e.g. 256x256)");
-  cmd->add_option("--spp", o->spp, "Fixed samples per pixel instead of the noise target")->check(CLI::Range(1, 1 << 20));
+  cmd->add_option("--spp", o->spp, "Fixed samples per pixel instead of the noise target")
+      ->check(CLI::Range(1, 1 << 20));
   cmd->add_option("--threads", o->threads, "Render threads (default: all cores)");
-  cmd->add_flag("--allow-outside-paths", o->allowOutside, "Let the protocol name files outside its folder and assets/");
-  cmd->footer("Example:\n  apparatus render protocols/hazy-gloss-rating.yaml --stimulus 0 --frame 12 --size 256x256 -o look.exr");
+  cmd->add_flag("--allow-outside-paths", o->allowOutside,
+                "Let the protocol name files outside its folder and assets/");
+  cmd->footer(
+      "Example:\n  apparatus render protocols/hazy-gloss-rating.yaml --stimulus 0 --frame 12 "
+      "--size 256x256 -o look.exr");
   cmd->callback([o] {
     protocols::LoadOptions load;
     load.allowOutsidePaths = o->allowOutside;
@@ -42,26 +49,32 @@ void addRenderCommand(CLI::App& app) {
     const protocols::StimulusSpec* spec = nullptr;
     for (const auto& s : specs)
       if (s.id == o->stimulus) spec = &s;
-    if (!spec && !o->stimulus.empty() && o->stimulus.find_first_not_of("0123456789") == std::string::npos) {
+    if (!spec && !o->stimulus.empty() &&
+        o->stimulus.find_first_not_of("0123456789") == std::string::npos) {
       std::size_t i = std::stoul(o->stimulus);
       if (i < specs.size()) spec = &specs[i];
     }
     if (!spec)
-      throw core::Error("cli.stimulus", fmt::format("protocol {} has no stimulus '{}' ({} stimuli)", protocol.name,
-                                                    o->stimulus, specs.size()),
+      throw core::Error("cli.stimulus",
+                        fmt::format("protocol {} has no stimulus '{}' ({} stimuli)", protocol.name,
+                                    o->stimulus, specs.size()),
                         {}, fmt::format("list them with `apparatus expand {}`", o->protocol));
     if (spec->stimulus.source)
-      throw core::Error("cli.stimulus", fmt::format("stimulus {} is an external image, not a render", spec->id));
+      throw core::Error("cli.stimulus",
+                        fmt::format("stimulus {} is an external image, not a render", spec->id));
     protocols::StimulusParams params = spec->stimulus;
     if (!o->size.empty()) {
       int w = 0, h = 0;
-      if (std::sscanf(o->size.c_str(), "%dx%d", &w, &h) != 2 || w < 8 || h < 8 || w > 8192 || h > 8192)
-        throw core::Error("cli.size", fmt::format("--size '{}' is not WxH with sides in [8, 8192]", o->size));
+      if (std::sscanf(o->size.c_str(), "%dx%d", &w, &h) != 2 || w < 8 || h < 8 || w > 8192 ||
+          h > 8192)
+        throw core::Error("cli.size",
+                          fmt::format("--size '{}' is not WxH with sides in [8, 8192]", o->size));
       params.render.width = w;
       params.render.height = h;
     }
     stimuli::SetExposure exposure = stimuli::computeSetExposure(protocol, false);
-    renderer::DisplayTransform display = stimuli::makeDisplayTransform(params.tonemap, exposure.exposure);
+    renderer::DisplayTransform display =
+        stimuli::makeDisplayTransform(params.tonemap, exposure.exposure);
     // The same seed as `generate` uses, so without overrides this reproduces the set's frame.
     stimuli::SynthesisSettings synthesis;
     synthesis.exposure = exposure.exposure;
@@ -77,10 +90,12 @@ void addRenderCommand(CLI::App& app) {
     rs.progressLabel = "render " + spec->id;
     renderer::Renderer renderer(stimuli::makeScene(params));
     if (o->frame >= renderer::animationFrameCount(renderer.scene().animation))
-      throw core::Error("cli.frame", fmt::format("stimulus {} has {} frames", spec->id,
-                                                 renderer::animationFrameCount(renderer.scene().animation)));
+      throw core::Error("cli.frame",
+                        fmt::format("stimulus {} has {} frames", spec->id,
+                                    renderer::animationFrameCount(renderer.scene().animation)));
     renderer::Film film = renderer.renderFrame(o->frame, rs);
-    core::Image image = stimuli::applyManipulations(film.toImage(), params.manipulations, protocol.seed);
+    core::Image image =
+        stimuli::applyManipulations(film.toImage(), params.manipulations, protocol.seed);
     image.attributes()["apparatus.stimulus_id"] = spec->id;
     image.attributes()["apparatus.params"] = spec->params.dump();
     std::filesystem::path out = o->out;
@@ -91,8 +106,9 @@ void addRenderCommand(CLI::App& app) {
     pngOptions.encodeSrgb = false;
     pngOptions.tagSrgb = true;
     core::writePng(png, stimuli::toneMap(image, display), pngOptions);
-    fmt::print("{}: {} x {}, {:.1f} spp mean, noise {:.2f} code values, {:.1f} s\n", out.string(), film.width,
-               film.height, film.stats.sppMean, film.stats.noiseMax, film.stats.seconds);
+    fmt::print("{}: {} x {}, {:.1f} spp mean, noise {:.2f} code values, {:.1f} s\n", out.string(),
+               film.width, film.height, film.stats.sppMean, film.stats.noiseMax,
+               film.stats.seconds);
     fmt::print("{}\n", png.string());
   });
 }

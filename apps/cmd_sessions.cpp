@@ -43,7 +43,8 @@ void addSessionsCommand(CLI::App& app) {
     // How each ran, as the analysis report's "Sessions and timing" counts it.
     std::vector<analysis::SessionQuality> quality;
     for (const auto& s : sessions)
-      quality.push_back(analysis::summariseSession(s, store.trialTimings(s.id), store.events(s.id)));
+      quality.push_back(
+          analysis::summariseSession(s, store.trialTimings(s.id), store.events(s.id)));
 
     if (options->json) {
       nlohmann::json all = nlohmann::json::array();
@@ -51,18 +52,19 @@ void addSessionsCommand(CLI::App& app) {
         const auto& s = sessions[i];
         const analysis::SessionQuality& q = quality[i];
         const bool measured = q.refreshHz > 0;
-        nlohmann::json timing = {{"runs", q.runs},
-                                 {"refresh_hz", measured ? nlohmann::json(q.refreshHz) : nlohmann::json()},
-                                 {"flips", q.flips},
-                                 {"dropped_frames", q.droppedFrames},
-                                 {"trials_with_dropped_frames", q.trialsWithDrops},
-                                 {"max_late_ms", measured ? nlohmann::json(q.maxLateMs) : nlohmann::json()},
-                                 {"timed_out", q.timedOut},
-                                 {"focus_lost", q.focusLosses},
-                                 {"escapes", q.escapes},
-                                 {"early_inputs", q.earlyInputs},
-                                 {"late_onsets", q.lateOnsets},
-                                 {"display", q.display}};
+        nlohmann::json timing = {
+            {"runs", q.runs},
+            {"refresh_hz", measured ? nlohmann::json(q.refreshHz) : nlohmann::json()},
+            {"flips", q.flips},
+            {"dropped_frames", q.droppedFrames},
+            {"trials_with_dropped_frames", q.trialsWithDrops},
+            {"max_late_ms", measured ? nlohmann::json(q.maxLateMs) : nlohmann::json()},
+            {"timed_out", q.timedOut},
+            {"focus_lost", q.focusLosses},
+            {"escapes", q.escapes},
+            {"early_inputs", q.earlyInputs},
+            {"late_onsets", q.lateOnsets},
+            {"display", q.display}};
         all.push_back({{"id", s.id},
                        {"participant", s.participant},
                        {"protocol", s.protocolName},
@@ -98,7 +100,8 @@ void addSessionsCommand(CLI::App& app) {
       const auto& s = sessions[i];
       const analysis::SessionQuality& q = quality[i];
       const std::string dropped =
-          q.refreshHz > 0 ? fmt::format("{} in {} trials", q.droppedFrames, q.trialsWithDrops) : "-";
+          q.refreshHz > 0 ? fmt::format("{} in {} trials", q.droppedFrames, q.trialsWithDrops)
+                          : "-";
       fmt::print("  {:>4}  {:<12} {:<24} {:>3}  {:<9} {:>5}/{:<5}  {:<16} {:<20} {}\n", s.id,
                  s.participant, s.protocolName, s.sessionNumber, experiments::toString(s.status),
                  s.trialsDone, s.trialsTotal, dropped,

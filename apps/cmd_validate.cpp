@@ -17,7 +17,8 @@ void addValidateCommand(CLI::App& app) {
     bool quiet = false;
   };
   auto options = std::make_shared<Options>();
-  CLI::App* cmd = app.add_subcommand("validate", "Check protocol files; print every problem as FILE:LINE:COL");
+  CLI::App* cmd =
+      app.add_subcommand("validate", "Check protocol files; print every problem as FILE:LINE:COL");
   cmd->add_option("FILE", options->files, "Protocol files (.yaml)")->required();
   cmd->add_flag("--allow-outside-paths", options->allowOutside,
                 "Let file references leave the protocol's folder and assets/");

@@ -48,8 +48,10 @@ int main(int argc, char** argv) {
     return 1;
   } catch (const core::InternalError& e) {
     std::fflush(stdout);
-    fmt::print(stderr, "apparatus: {}\nThis is a bug in apparatus; please report it with the command "
-                       "you ran.\n", e.what());
+    fmt::print(stderr,
+               "apparatus: {}\nThis is a bug in apparatus; please report it with the command "
+               "you ran.\n",
+               e.what());
     return 2;
   } catch (const std::exception& e) {
     std::fflush(stdout);

@@ -76,7 +76,8 @@ stimuli::Manifest manifestOf(const protocols::Protocol& p) {
 // lower-alpha member is chosen with probability lapse/2 + (1 - lapse) Phi(|d alpha| / sigma),
 // sigma ~ N(0.4, 0.08) per participant, lapse 0.04.
 void writeChoiceStudy(const fs::path& db, int participants) {
-  protocols::Protocol p = protocols::load(fs::path(APPARATUS_SOURCE_DIR) / "protocols/warp-sharpness-2afc.yaml");
+  protocols::Protocol p =
+      protocols::load(fs::path(APPARATUS_SOURCE_DIR) / "protocols/warp-sharpness-2afc.yaml");
   stimuli::Manifest m = manifestOf(p);
   experiments::Store store = experiments::Store::open(db);
   core::Pcg32 rng(7);
@@ -96,9 +97,11 @@ void writeChoiceStudy(const fs::path& db, int participants) {
     ns.observer = "bench-warp-model";
     std::int64_t id = store.createSession(ns, plan);
     double u1 = std::max(rng.nextDouble(), 1e-300), u2 = rng.nextDouble();
-    double sigma = std::max(0.05, 0.4 + 0.08 * std::sqrt(-2 * std::log(u1)) * std::cos(6.283185307179586 * u2));
+    double sigma = std::max(
+        0.05, 0.4 + 0.08 * std::sqrt(-2 * std::log(u1)) * std::cos(6.283185307179586 * u2));
     for (const auto& t : plan) {
-      double d = std::abs(m.find(t.stimulusIds[0])->space.at("alpha") - m.find(t.stimulusIds[1])->space.at("alpha"));
+      double d = std::abs(m.find(t.stimulusIds[0])->space.at("alpha") -
+                          m.find(t.stimulusIds[1])->space.at("alpha"));
       double pLower = 0.02 + 0.96 * 0.5 * std::erfc(-d / sigma / std::sqrt(2.0));
       experiments::TrialResult r;
       r.rtMs = 900 + 400 * rng.nextDouble();
@@ -111,7 +114,8 @@ void writeChoiceStudy(const fs::path& db, int participants) {
 }
 
 void writeStudy(const fs::path& db, int participants) {
-  protocols::Protocol p = protocols::load(fs::path(APPARATUS_SOURCE_DIR) / "protocols/hazy-gloss-rating.yaml");
+  protocols::Protocol p =
+      protocols::load(fs::path(APPARATUS_SOURCE_DIR) / "protocols/hazy-gloss-rating.yaml");
   stimuli::Manifest m = manifestOf(p);
   experiments::Store store = experiments::Store::open(db);
   core::Pcg32 rng(42);
@@ -136,7 +140,8 @@ void writeStudy(const fs::path& db, int participants) {
     std::int64_t id = store.createSession(ns, plan);
     for (const auto& t : plan) {
       const auto& space = m.find(t.stimulusIds[0])->space;
-      double u = (space.at("alpha_w") - 0.0833) / (0.2 - 0.0833), v = (space.at("ratio_n") - 1.0 / 6) / (4.0 / 6);
+      double u = (space.at("alpha_w") - 0.0833) / (0.2 - 0.0833),
+             v = (space.at("ratio_n") - 1.0 / 6) / (4.0 / 6);
       experiments::TrialResult r;
       r.rtMs = 4000 + 1000 * rng.nextDouble();
       for (const auto& scale : p.experiment.scales) {
@@ -203,8 +208,10 @@ int main(int argc, char** argv) {
   for (int r = 0; r < runs; ++r) {
     time("load", [&] { data = analysis::loadStore(db); });
     time("analyse (no correlates)", [&] { last = analysis::analyzeStudy(data, options); });
-    time("analyse (with correlates)", [&] { last = analysis::analyzeStudy(data, options, correlates); });
-    time("shared-draw bootstrap", [&] { sink += analysis::meanRatings(cube, analysis::BootstrapOptions{}).ciLow(0, 0); });
+    time("analyse (with correlates)",
+         [&] { last = analysis::analyzeStudy(data, options, correlates); });
+    time("shared-draw bootstrap",
+         [&] { sink += analysis::meanRatings(cube, analysis::BootstrapOptions{}).ciLow(0, 0); });
     time("naive per-cell bootstrap", [&] { sink += naiveBootstrap(cube, 2000, 9); });
     analysis::ReportOptions tables;
     tables.figures = false;
@@ -218,33 +225,40 @@ int main(int argc, char** argv) {
   std::size_t practice = 0;
   for (const auto& r : data.ratings) practice += r.practice;
   std::size_t perTrial = data.scales.size() * std::size_t(participants);
-  fmt::print("analysis of {} participants x {} trials (+{} practice) x {} scales ({} ratings, {} stimuli); "
-             "database written in {:.2f} s\n",
-             participants, (data.ratings.size() - practice) / perTrial, practice / perTrial, data.scales.size(),
-             data.ratings.size(), stimuli.size(), setup);
+  fmt::print(
+      "analysis of {} participants x {} trials (+{} practice) x {} scales ({} ratings, {} "
+      "stimuli); database written in {:.2f} s\n",
+      participants, (data.ratings.size() - practice) / perTrial, practice / perTrial,
+      data.scales.size(), data.ratings.size(), stimuli.size(), setup);
   fmt::print("median of {} interleaved runs; ratios against loading the database\n\n", runs);
   fmt::print("  {:<30} {:>9}      {:>6}      {:>9}\n", "stage", "wall", "ratio", "CPU");
   double load = median(t["load"]);
   auto row = [&](const std::string& name) {
     double m = median(t[name]);
-    fmt::print("  {:<30} {:9.1f} ms   {:6.2f} x   {:9.1f} ms\n", name, 1e3 * m, m / load, 1e3 * median(cpu[name]));
+    fmt::print("  {:<30} {:9.1f} ms   {:6.2f} x   {:9.1f} ms\n", name, 1e3 * m, m / load,
+               1e3 * median(cpu[name]));
   };
-  for (const char* name : {"load", "analyse (no correlates)", "analyse (with correlates)", "shared-draw bootstrap",
-                           "naive per-cell bootstrap", "report: tables, md, html", "report with PNG figures",
-                           "report with PNG + SVG"})
+  for (const char* name :
+       {"load", "analyse (no correlates)", "analyse (with correlates)", "shared-draw bootstrap",
+        "naive per-cell bootstrap", "report: tables, md, html", "report with PNG figures",
+        "report with PNG + SVG"})
     row(name);
   auto sum = [&](std::map<std::string, std::vector<double>>& m, const char* last) {
     return median(m["load"]) + median(m["analyse (with correlates)"]) + median(m[last]);
   };
-  fmt::print("\n  whole analysis, tables only (load + analyse + tables):  wall {:6.1f} ms, CPU {:6.1f} ms\n",
-             1e3 * sum(t, "report: tables, md, html"), 1e3 * sum(cpu, "report: tables, md, html"));
-  fmt::print("  whole analysis with PNG figures (analyze --no-svg):    wall {:6.1f} ms, CPU {:6.1f} ms\n",
-             1e3 * sum(t, "report with PNG figures"), 1e3 * sum(cpu, "report with PNG figures"));
+  fmt::print(
+      "\n  whole analysis, tables only (load + analyse + tables):  wall {:6.1f} ms, CPU {:6.1f} "
+      "ms\n",
+      1e3 * sum(t, "report: tables, md, html"), 1e3 * sum(cpu, "report: tables, md, html"));
+  fmt::print(
+      "  whole analysis with PNG figures (analyze --no-svg):    wall {:6.1f} ms, CPU {:6.1f} ms\n",
+      1e3 * sum(t, "report with PNG figures"), 1e3 * sum(cpu, "report with PNG figures"));
   fmt::print("  naive / shared-draw bootstrap: {:.1f} x\n",
              median(t["naive per-cell bootstrap"]) / median(t["shared-draw bootstrap"]));
   if (last.ratings && last.ratings->pca)
     fmt::print("  (PC1 + PC2: {:.1f} %, checksum {:.4g})\n",
-               100 * (last.ratings->pca->explainedVarianceRatio(0) + last.ratings->pca->explainedVarianceRatio(1)),
+               100 * (last.ratings->pca->explainedVarianceRatio(0) +
+                      last.ratings->pca->explainedVarianceRatio(1)),
                sink);
   // A 2AFC study the size of the seed's warp validation (12 participants, 64 trials each):
   // three psychometric functions fitted pooled and per participant, 1000 bootstrap replicates each.
@@ -255,14 +269,17 @@ int main(int argc, char** argv) {
   std::vector<double> loadChoices, fitChoices, cpuFit;
   for (int r = 0; r < 3; ++r) {
     loadChoices.push_back(seconds([&] { choices = analysis::loadStore(choiceDb); }));
-    fitChoices.push_back(seconds([&] { choiceAnalysis = analysis::analyzeStudy(choices, options); }));
+    fitChoices.push_back(
+        seconds([&] { choiceAnalysis = analysis::analyzeStudy(choices, options); }));
     cpuFit.push_back(gLastCpu);
   }
-  fmt::print("\n2AFC: {} participants, {} choices; 3 functions x {} fits x {} bootstrap replicates\n",
-             choiceAnalysis.choices ? choiceAnalysis.choices->participants.size() : 0, choices.choices.size(),
-             choiceAnalysis.choices ? choiceAnalysis.choices->fits.size() / 3 : 0, options.psychometric.bootstrap);
-  fmt::print("  load {:.1f} ms, analyse {:.1f} ms wall ({:.1f} ms CPU), median of 3\n", 1e3 * median(loadChoices),
-             1e3 * median(fitChoices), 1e3 * median(cpuFit));
+  fmt::print(
+      "\n2AFC: {} participants, {} choices; 3 functions x {} fits x {} bootstrap replicates\n",
+      choiceAnalysis.choices ? choiceAnalysis.choices->participants.size() : 0,
+      choices.choices.size(), choiceAnalysis.choices ? choiceAnalysis.choices->fits.size() / 3 : 0,
+      options.psychometric.bootstrap);
+  fmt::print("  load {:.1f} ms, analyse {:.1f} ms wall ({:.1f} ms CPU), median of 3\n",
+             1e3 * median(loadChoices), 1e3 * median(fitChoices), 1e3 * median(cpuFit));
 
   if (argc > 1) {
     fs::path keep = argv[1];
@@ -272,7 +289,8 @@ int main(int argc, char** argv) {
     fs::copy_file(choiceDb, keep / "2afc" / "study.sqlite", fs::copy_options::overwrite_existing);
     analysis::writeReport(last, keep / "rating", {});
     analysis::writeReport(choiceAnalysis, keep / "2afc", {});
-    fmt::print("  reports of the simulated studies: {}, {}\n", (keep / "rating" / "report.html").string(),
+    fmt::print("  reports of the simulated studies: {}, {}\n",
+               (keep / "rating" / "report.html").string(),
                (keep / "2afc" / "report.html").string());
   }
   std::error_code ec;

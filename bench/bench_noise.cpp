@@ -74,11 +74,12 @@ struct Tally {
 
 void printTally(const char* what, const Tally& t) {
   if (t.values == 0) return;
-  fmt::print("      {:10} {:7} values, mean z {:+.2f}, rms z {:.2f}, beyond 3: {:.2f} %,"
-             " beyond 4: {:.3f} %, worst {:.1f}; mean error {:+.2f} % +- {:.2f} % of the reference\n",
-             what, t.values, t.sumZ / double(t.values), std::sqrt(t.sumZ2 / double(t.values)), 100.0 * double(t.over3) / double(t.values),
-             100.0 * double(t.over4) / double(t.values), t.worst, 100 * t.sumError / t.sumReference,
-             100 * std::sqrt(t.sumVariance) / t.sumReference);
+  fmt::print(
+      "      {:10} {:7} values, mean z {:+.2f}, rms z {:.2f}, beyond 3: {:.2f} %,"
+      " beyond 4: {:.3f} %, worst {:.1f}; mean error {:+.2f} % +- {:.2f} % of the reference\n",
+      what, t.values, t.sumZ / double(t.values), std::sqrt(t.sumZ2 / double(t.values)),
+      100.0 * double(t.over3) / double(t.values), 100.0 * double(t.over4) / double(t.values),
+      t.worst, 100 * t.sumError / t.sumReference, 100 * std::sqrt(t.sumVariance) / t.sumReference);
 }
 
 void compare(const char* name, const Film& film, const Film& reference, double cpu) {
@@ -124,12 +125,15 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--reference-noise"))
       o.referenceNoise = std::atof(value());
     else {
-      std::fprintf(stderr, "usage: bench_noise [--threads N] [--fixed-spp N] [--reference-noise X]\n");
+      std::fprintf(stderr,
+                   "usage: bench_noise [--threads N] [--fixed-spp N] [--reference-noise X]\n");
       return 2;
     }
   }
   if (o.threads < 1 || o.fixedSpp < 1 || !(o.referenceNoise > 0)) {
-    std::fprintf(stderr, "bench_noise: --threads and --fixed-spp must be at least 1, --reference-noise above 0\n");
+    std::fprintf(
+        stderr,
+        "bench_noise: --threads and --fixed-spp must be at least 1, --reference-noise above 0\n");
     return 2;
   }
   try {
@@ -141,7 +145,8 @@ int main(int argc, char** argv) {
 }
 
 static void run(const Options& o) {
-  protocols::Protocol protocol = protocols::load(APPARATUS_SOURCE_DIR "/protocols/hazy-gloss-rating.yaml");
+  protocols::Protocol protocol =
+      protocols::load(APPARATUS_SOURCE_DIR "/protocols/hazy-gloss-rating.yaml");
   std::vector<protocols::StimulusSpec> specs = protocols::expand(protocol);
   const stimuli::SetExposure exposure = stimuli::computeSetExposure(protocol, false);
   fmt::print("Reported noise against a reference (noise {} code values, up to 16384 spp, another"
@@ -161,19 +166,22 @@ static void run(const Options& o) {
     }
     const renderer::Scene scene = stimuli::makeScene(spec->stimulus);
     renderer::RenderSettings shipped = stimuli::makeRenderSettings(
-        spec->stimulus.render, stimuli::makeDisplayTransform(spec->stimulus.tonemap, exposure.exposure),
-        spec->seed, false);
+        spec->stimulus.render,
+        stimuli::makeDisplayTransform(spec->stimulus.tonemap, exposure.exposure), spec->seed,
+        false);
     shipped.threads = o.threads;
     Renderer r(scene);
     r.prepareFor(shipped);
-    fmt::print("\n{} (alpha_w {}, k_n/k {:.3f}), frame {}:\n", f.label, f.alphaW, f.ratioN, f.frame);
+    fmt::print("\n{} (alpha_w {}, k_n/k {:.3f}), frame {}:\n", f.label, f.alphaW, f.ratioN,
+               f.frame);
     RenderSettings ref = shipped;
     ref.noiseTarget = o.referenceNoise;
     ref.maxSpp = 16384;
     ref.seed = shipped.seed ^ 0x9e3779b97f4a7c15ull;
     double c0 = cpuNow();
     const Film reference = r.renderFrame(f.frame, ref);
-    fmt::print("   reference spp mean {:6.1f}, {:6.1f} CPU-s\n", reference.stats.sppMean, cpuNow() - c0);
+    fmt::print("   reference spp mean {:6.1f}, {:6.1f} CPU-s\n", reference.stats.sppMean,
+               cpuNow() - c0);
     c0 = cpuNow();
     const Film adaptive = r.renderFrame(f.frame, shipped);
     compare("shipped", adaptive, reference, cpuNow() - c0);

@@ -222,7 +222,8 @@ void integrator(const Renderer& renderer, const Options& o, Rate incoherentRate)
       "   {:.2f} s per frame ({:.2f} CPU-s); {:.2f} rays per sample; object covers {:.0f} % of"
       " pixels; {:.1f} M samples drawn ({:.1f} M of pixels that cannot see the object not"
       " drawn)\n",
-      t, tc, rays / samples, 100 * coverage, samples / 1e6, double(film.stats.samplesSkipped) / 1e6);
+      t, tc, rays / samples, 100 * coverage, samples / 1e6,
+      double(film.stats.samplesSkipped) / 1e6);
   fmt::print("   {:.3f} Msamples/s, {:.3f} Msamples/CPU-s; {:.3f} Mrays/s, {:.3f} Mrays/CPU-s\n",
              samples / t / 1e6, samples / tc / 1e6, rays / t / 1e6, rays / tc / 1e6);
   fmt::print(
@@ -518,7 +519,8 @@ void studySet(const Options& o) {
   stimuli::SetExposure exposure = stimuli::computeSetExposure(protocol, false);
   double exposureSeconds = now() - t0, exposureCpu = cpuNow() - c0;
   const protocols::StimulusParams& first = specs.front().stimulus;
-  int frameCount = first.animation.kind == protocols::AnimationKind::None ? 1 : first.animation.frames;
+  int frameCount =
+      first.animation.kind == protocols::AnimationKind::None ? 1 : first.animation.frames;
   fmt::print(
       "\n4. The hazy-gloss study set as shipped ({}): {} stimuli x {} frames at {}x{}, noise {}"
       " code values, {}..{} spp, exposure {:.4f} ({}; {:.1f} s, {:.1f} CPU-s), {} threads:\n",
@@ -540,7 +542,8 @@ void studySet(const Options& o) {
       renderer::Scene scene = stimuli::makeScene(spec.stimulus);
       renderer::RenderSettings s = stimuli::makeRenderSettings(
           spec.stimulus.render,
-          stimuli::makeDisplayTransform(spec.stimulus.tonemap, exposure.exposure), spec.seed, false);
+          stimuli::makeDisplayTransform(spec.stimulus.tonemap, exposure.exposure), spec.seed,
+          false);
       s.threads = o.threads;
       Renderer r(scene);
       r.prepareFor(s);
@@ -576,8 +579,8 @@ void studySet(const Options& o) {
     const int frame = (19 * k) % frameCount;
     renderer::Scene scene = stimuli::makeScene(spec.stimulus);
     renderer::RenderSettings s = stimuli::makeRenderSettings(
-        spec.stimulus.render, stimuli::makeDisplayTransform(spec.stimulus.tonemap, exposure.exposure),
-        spec.seed, false);
+        spec.stimulus.render,
+        stimuli::makeDisplayTransform(spec.stimulus.tonemap, exposure.exposure), spec.seed, false);
     s.threads = o.threads;
     Renderer r(scene);
     r.prepareFor(s);  // the set-up, timed above for every stimulus
@@ -598,8 +601,8 @@ void studySet(const Options& o) {
         film.stats.noiseMean, film.stats.noiseMax, 100 * object / double(film.alpha.size()));
   }
   std::sort(frameCpu.begin(), frameCpu.end());
-  fmt::print("   CPU-s per frame over these {} frames: min {:.2f}, median {:.2f}, max {:.2f}\n", count,
-             frameCpu.front(), frameCpu[frameCpu.size() / 2], frameCpu.back());
+  fmt::print("   CPU-s per frame over these {} frames: min {:.2f}, median {:.2f}, max {:.2f}\n",
+             count, frameCpu.front(), frameCpu[frameCpu.size() / 2], frameCpu.back());
   // Frames of one pose share a render (renderer::poseFrame): a rock of 48 frames renders 25.
   const int poses = stimuli::posesToRender(first.animation, false);
   double n = double(count), all = double(specs.size()) * poses;

@@ -14,10 +14,11 @@ namespace apparatus::bench {
 inline double cpuNow() { return double(std::clock()) / CLOCKS_PER_SEC; }
 
 // The stimulus of the hazy-gloss study at (alpha_w, ratio_n), or null.
-inline const protocols::StimulusSpec* studyStimulus(const std::vector<protocols::StimulusSpec>& specs,
-                                                    double alphaW, double ratioN) {
+inline const protocols::StimulusSpec* studyStimulus(
+    const std::vector<protocols::StimulusSpec>& specs, double alphaW, double ratioN) {
   for (const auto& s : specs)
-    if (std::abs(s.space.at("alpha_w") - alphaW) < 1e-3 && std::abs(s.space.at("ratio_n") - ratioN) < 1e-3)
+    if (std::abs(s.space.at("alpha_w") - alphaW) < 1e-3 &&
+        std::abs(s.space.at("ratio_n") - ratioN) < 1e-3)
       return &s;
   return nullptr;
 }

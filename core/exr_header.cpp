@@ -33,7 +33,8 @@ class Reader {
     if (!nul)
       corrupt(limit <= maxLength ? fmt::format("the file ends inside {}", what)
                                  : fmt::format("{} is longer than {} characters", what, maxLength));
-    const std::size_t length = std::size_t(static_cast<const char*>(nul) - (m_bytes.data() + m_pos));
+    const std::size_t length =
+        std::size_t(static_cast<const char*>(nul) - (m_bytes.data() + m_pos));
     std::string out(m_bytes.substr(m_pos, length));
     m_pos += length + 1;
     return out;
@@ -88,7 +89,8 @@ void checkVariableValue(const Reader& in, const std::string& attribute, const st
                         std::string_view value) {
   if (type == "preview") {
     // width, height, then width x height RGBA bytes (PreviewImage allocates them first).
-    if (value.size() < 8) in.corrupt(fmt::format("preview '{}' is shorter than 8 bytes", attribute));
+    if (value.size() < 8)
+      in.corrupt(fmt::format("preview '{}' is shorter than 8 bytes", attribute));
     const std::uint64_t w = readUint32(value, 0), h = readUint32(value, 4);
     if (8 + w * h * 4 != value.size())
       in.corrupt(fmt::format("preview '{}' of {} x {} pixels does not fill its {} bytes", attribute,
@@ -96,12 +98,13 @@ void checkVariableValue(const Reader& in, const std::string& attribute, const st
   } else if (type == "stringvector") {
     std::size_t at = 0;
     while (at < value.size()) {
-      if (value.size() - at < 4) in.corrupt(fmt::format("string list '{}' ends inside a length", attribute));
+      if (value.size() - at < 4)
+        in.corrupt(fmt::format("string list '{}' ends inside a length", attribute));
       const std::int32_t length = std::int32_t(readUint32(value, at));
       at += 4;
       if (length < 0 || std::size_t(length) > value.size() - at)
-        in.corrupt(fmt::format("string list '{}' holds a string of {} bytes past its end", attribute,
-                               length));
+        in.corrupt(fmt::format("string list '{}' holds a string of {} bytes past its end",
+                               attribute, length));
       at += std::size_t(length);
     }
   } else if (type == "floatvector") {
@@ -109,7 +112,8 @@ void checkVariableValue(const Reader& in, const std::string& attribute, const st
       in.corrupt(fmt::format("float list '{}' is {} bytes, not a multiple of 4", attribute,
                              value.size()));
   } else if (type == "idmanifest") {
-    if (value.size() < 4) in.corrupt(fmt::format("ID manifest '{}' is shorter than 4 bytes", attribute));
+    if (value.size() < 4)
+      in.corrupt(fmt::format("ID manifest '{}' is shorter than 4 bytes", attribute));
   }
 }
 
@@ -202,7 +206,8 @@ ExrHeaderScan scanExrHeader(std::string_view bytes, const std::string& name,
       for (;;) {
         if (list.text("a channel name", maxName).empty()) break;
         list.skip(16);
-        if (list.pos() > value.size()) list.corrupt(fmt::format("channel list '{}' is cut short", attribute));
+        if (list.pos() > value.size())
+          list.corrupt(fmt::format("channel list '{}' is cut short", attribute));
       }
       if (list.pos() != value.size())
         in.corrupt(fmt::format("channel list '{}' ends {} bytes before its declared size",
@@ -210,7 +215,8 @@ ExrHeaderScan scanExrHeader(std::string_view bytes, const std::string& name,
     }
     auto expect = [&](const char* wanted) {
       if (type != wanted)
-        in.corrupt(fmt::format("attribute '{}' has type '{}' instead of '{}'", attribute, type, wanted));
+        in.corrupt(
+            fmt::format("attribute '{}' has type '{}' instead of '{}'", attribute, type, wanted));
     };
     if (attribute == "channels") {
       expect("chlist");
@@ -242,7 +248,8 @@ ExrHeaderScan scanExrHeader(std::string_view bytes, const std::string& name,
       if (type < 0 || type > 2)
         in.corrupt(fmt::format("channel '{}' has the unknown pixel type {}", channel, type));
       if (xSampling < 1 || ySampling < 1)
-        in.corrupt(fmt::format("channel '{}' has the sampling {} x {}", channel, xSampling, ySampling));
+        in.corrupt(
+            fmt::format("channel '{}' has the sampling {} x {}", channel, xSampling, ySampling));
       if (xSampling != 1 || ySampling != 1)
         throw Error("image.unsupported",
                     fmt::format("channel '{}' is subsampled; only full-resolution channels are "
@@ -296,13 +303,15 @@ ExrHeaderScan scanExrHeader(std::string_view bytes, const std::string& name,
       case 1: {
         const int levels = log2(std::max(scan.width, scan.height)) + 1;
         for (int l = 0; l < levels; ++l)
-          scan.chunks += tilesAlong(levelSize(scan.width, l, scan.roundingMode), scan.tileWidth, 1, 0) *
-                         tilesAlong(levelSize(scan.height, l, scan.roundingMode), scan.tileHeight, 1, 0);
+          scan.chunks +=
+              tilesAlong(levelSize(scan.width, l, scan.roundingMode), scan.tileWidth, 1, 0) *
+              tilesAlong(levelSize(scan.height, l, scan.roundingMode), scan.tileHeight, 1, 0);
         break;
       }
       default:
-        scan.chunks = tilesAlong(scan.width, scan.tileWidth, log2(scan.width) + 1, scan.roundingMode) *
-                      tilesAlong(scan.height, scan.tileHeight, log2(scan.height) + 1, scan.roundingMode);
+        scan.chunks =
+            tilesAlong(scan.width, scan.tileWidth, log2(scan.width) + 1, scan.roundingMode) *
+            tilesAlong(scan.height, scan.tileHeight, log2(scan.height) + 1, scan.roundingMode);
         break;
     }
   } else {

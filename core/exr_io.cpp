@@ -104,8 +104,8 @@ Image readExrMemory(std::string_view bytes, const std::string& name, const Image
     Imf::FrameBuffer frameBuffer;
     for (std::size_t c = 0; c < names.size(); ++c) {
       auto plane = image.channel(int(c));
-      frameBuffer.insert(names[c], Imf::Slice::Make(Imf::FLOAT, plane.data(), window,
-                                                   sizeof(float), sizeof(float) * std::size_t(width)));
+      frameBuffer.insert(names[c], Imf::Slice::Make(Imf::FLOAT, plane.data(), window, sizeof(float),
+                                                    sizeof(float) * std::size_t(width)));
     }
     file.setFrameBuffer(frameBuffer);
     file.readPixels(window.min.y, window.max.y);
@@ -207,7 +207,8 @@ void copyExrWithAttributes(const std::filesystem::path& source, const std::files
   });
 }
 
-void writeExr(const std::filesystem::path& path, const Image& image, const ExrWriteOptions& options) {
+void writeExr(const std::filesystem::path& path, const Image& image,
+              const ExrWriteOptions& options) {
   APPARATUS_CHECK(!image.empty());
   writeAtomically(path, [&](const std::filesystem::path& temp) {
     Imf::Header header(image.width(), image.height());

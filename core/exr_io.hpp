@@ -28,11 +28,13 @@ struct ExrWriteOptions {
 
 Image readExr(const std::filesystem::path& path, const ImageLimits& limits = {});
 // Parses EXR bytes held in memory; `name` is used in error messages.
-Image readExrMemory(std::string_view bytes, const std::string& name, const ImageLimits& limits = {});
+Image readExrMemory(std::string_view bytes, const std::string& name,
+                    const ImageLimits& limits = {});
 // Header only: size, channels with their pixel types, compression, string attributes.
 ImageInfo probeExrMemory(std::string_view bytes, const std::string& name);
 // Written atomically (temporary file + rename). Attributes become EXR string attributes.
-void writeExr(const std::filesystem::path& path, const Image& image, const ExrWriteOptions& options = {});
+void writeExr(const std::filesystem::path& path, const Image& image,
+              const ExrWriteOptions& options = {});
 // A copy of the EXR file `source` at `target` (written atomically) whose header has these
 // string attributes set as well; the pixels' compressed chunks are copied, not encoded again,
 // so the file is what writeExr gives for the same pixels and attributes at a fraction of the cost.

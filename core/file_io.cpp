@@ -114,7 +114,8 @@ void writeFileAtomic(const fs::path& path, std::string_view bytes) {
   syncFolder(path.parent_path());
 }
 
-AtomicFile::AtomicFile(fs::path target) : m_target(std::move(target)), m_temp(temporaryName(m_target)) {}
+AtomicFile::AtomicFile(fs::path target)
+    : m_target(std::move(target)), m_temp(temporaryName(m_target)) {}
 
 AtomicFile::~AtomicFile() {
   if (!m_committed) {

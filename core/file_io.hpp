@@ -14,7 +14,8 @@
 namespace apparatus::core {
 
 // Whole file as bytes. Throws Error("file.not-found" | "file.read" | "file.too-large").
-std::string readFile(const std::filesystem::path& path, std::size_t maxBytes = std::size_t(1) << 30);
+std::string readFile(const std::filesystem::path& path, std::size_t maxBytes = std::size_t(1)
+                                                                               << 30);
 
 // Atomically replaces `path` with `bytes` (temporary file, fsync, rename, fsync of the folder).
 void writeFileAtomic(const std::filesystem::path& path, std::string_view bytes);

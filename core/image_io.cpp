@@ -10,8 +10,10 @@
 namespace apparatus::core {
 
 ImageFormat detectImageFormat(std::string_view bytes) {
-  if (bytes.size() >= 4 && std::memcmp(bytes.data(), "\x76\x2f\x31\x01", 4) == 0) return ImageFormat::Exr;
-  if (bytes.size() >= 8 && std::memcmp(bytes.data(), "\x89PNG\r\n\x1a\n", 8) == 0) return ImageFormat::Png;
+  if (bytes.size() >= 4 && std::memcmp(bytes.data(), "\x76\x2f\x31\x01", 4) == 0)
+    return ImageFormat::Exr;
+  if (bytes.size() >= 8 && std::memcmp(bytes.data(), "\x89PNG\r\n\x1a\n", 8) == 0)
+    return ImageFormat::Png;
   return ImageFormat::Unknown;
 }
 
@@ -24,7 +26,8 @@ Image readImage(const std::filesystem::path& path, bool linearizePng, const Imag
     case ImageFormat::Png: return readPngMemory(bytes, path.string(), {linearizePng}, limits);
     default:
       throw Error("image.unknown-format",
-                  bytes.empty() ? "file is empty" : "not an OpenEXR or PNG file (apparatus reads .exr and .png)",
+                  bytes.empty() ? "file is empty"
+                                : "not an OpenEXR or PNG file (apparatus reads .exr and .png)",
                   FileLoc{path.string()});
   }
 }
@@ -36,7 +39,8 @@ ImageInfo probeImage(const std::filesystem::path& path) {
     case ImageFormat::Png: return probePngMemory(bytes, path.string());
     default:
       throw Error("image.unknown-format",
-                  bytes.empty() ? "file is empty" : "not an OpenEXR or PNG file (apparatus reads .exr and .png)",
+                  bytes.empty() ? "file is empty"
+                                : "not an OpenEXR or PNG file (apparatus reads .exr and .png)",
                   FileLoc{path.string()});
   }
 }

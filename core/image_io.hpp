@@ -9,7 +9,8 @@
 namespace apparatus::core {
 
 // EXR or PNG. PNG values are decoded to linear when `linearizePng` (colour channels only).
-Image readImage(const std::filesystem::path& path, bool linearizePng = true, const ImageLimits& limits = {});
+Image readImage(const std::filesystem::path& path, bool linearizePng = true,
+                const ImageLimits& limits = {});
 // Header information only; throws Error("image.unknown-format") for anything else.
 ImageInfo probeImage(const std::filesystem::path& path);
 

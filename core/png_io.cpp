@@ -146,8 +146,9 @@ void collectText(png_structp png, png_infop info, std::map<std::string, std::str
   int count = 0;
   png_get_text(png, info, &text, &count);
   for (int i = 0; i < count; ++i)
-    out[text[i].key] = std::string(text[i].text ? text[i].text : "",
-                                   text[i].compression > 0 ? text[i].itxt_length : text[i].text_length);
+    out[text[i].key] =
+        std::string(text[i].text ? text[i].text : "",
+                    text[i].compression > 0 ? text[i].itxt_length : text[i].text_length);
 }
 
 }  // namespace
@@ -160,7 +161,8 @@ ImageInfo probePngMemory(std::string_view bytes, const std::string& name) {
   MemorySource src{reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size(), 0};
   Header h;
   if (!readHeader(ctx.png, ctx.info, &src, &h, false))
-    throw Error("image.corrupt", fmt::format("corrupt PNG file: {}", ctx.error.message), FileLoc{name});
+    throw Error("image.corrupt", fmt::format("corrupt PNG file: {}", ctx.error.message),
+                FileLoc{name});
   ImageInfo info;
   info.format = "png";
   info.width = int(h.width);
@@ -190,7 +192,8 @@ Image readPngMemory(std::string_view bytes, const std::string& name, const PngRe
   MemorySource src{reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size(), 0};
   Header h;
   if (!readHeader(ctx.png, ctx.info, &src, &h, true))
-    throw Error("image.corrupt", fmt::format("corrupt PNG file: {}", ctx.error.message), FileLoc{name});
+    throw Error("image.corrupt", fmt::format("corrupt PNG file: {}", ctx.error.message),
+                FileLoc{name});
   limits.check(h.width, h.height, h.channels, name);
   if (h.bitDepth != 8 && h.bitDepth != 16)
     throw Error("image.unsupported", fmt::format("unsupported PNG bit depth {}", h.bitDepth),
@@ -200,8 +203,8 @@ Image readPngMemory(std::string_view bytes, const std::string& name, const PngRe
   std::vector<png_bytep> rows(h.height);
   for (png_uint_32 y = 0; y < h.height; ++y) rows[y] = pixels.data() + y * h.rowBytes;
   if (!readRows(ctx.png, ctx.info, rows.data()))
-    throw Error("image.corrupt", fmt::format("corrupt or truncated PNG file: {}", ctx.error.message),
-                FileLoc{name});
+    throw Error("image.corrupt",
+                fmt::format("corrupt or truncated PNG file: {}", ctx.error.message), FileLoc{name});
 
   std::vector<std::string> names;
   switch (h.channels) {
@@ -216,7 +219,8 @@ Image readPngMemory(std::string_view bytes, const std::string& name, const PngRe
   std::vector<float> linearOf;
   if (options.decodeSrgb) {
     linearOf.resize(h.bitDepth == 16 ? 65536 : 256);
-    for (std::size_t code = 0; code < linearOf.size(); ++code) linearOf[code] = float(srgbToLinear(code * scale));
+    for (std::size_t code = 0; code < linearOf.size(); ++code)
+      linearOf[code] = float(srgbToLinear(code * scale));
   }
   const bool hasAlpha = h.channels == 2 || h.channels == 4;
   for (int c = 0; c < h.channels; ++c) {
@@ -226,8 +230,10 @@ Image readPngMemory(std::string_view bytes, const std::string& name, const PngRe
       const unsigned char* row = rows[y];
       for (png_uint_32 x = 0; x < h.width; ++x) {
         std::size_t i = std::size_t(x) * h.channels + c;
-        unsigned code = h.bitDepth == 16 ? unsigned(reinterpret_cast<const std::uint16_t*>(row)[i]) : row[i];
-        plane[std::size_t(y) * h.width + x] = colour && options.decodeSrgb ? linearOf[code] : float(code * scale);
+        unsigned code =
+            h.bitDepth == 16 ? unsigned(reinterpret_cast<const std::uint16_t*>(row)[i]) : row[i];
+        plane[std::size_t(y) * h.width + x] =
+            colour && options.decodeSrgb ? linearOf[code] : float(code * scale);
       }
     }
   }
@@ -235,7 +241,8 @@ Image readPngMemory(std::string_view bytes, const std::string& name, const PngRe
   return image;
 }
 
-Image readPng(const std::filesystem::path& path, const PngReadOptions& options, const ImageLimits& limits) {
+Image readPng(const std::filesystem::path& path, const PngReadOptions& options,
+              const ImageLimits& limits) {
   const std::size_t maxBytes = std::size_t(limits.maxPixels) * 8 + (std::size_t(1) << 20);
   std::string bytes = readFile(path, maxBytes);
   return readPngMemory(bytes, path.string(), options, limits);
@@ -267,8 +274,8 @@ struct WriteJob {
 bool writeAll(png_structp png, png_infop info, const WriteJob* job) {
   if (setjmp(png_jmpbuf(png))) return false;
   png_init_io(png, job->file);
-  png_set_IHDR(png, info, job->width, job->height, job->bitDepth, job->colorType, PNG_INTERLACE_NONE,
-               PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  png_set_IHDR(png, info, job->width, job->height, job->bitDepth, job->colorType,
+               PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
   if (job->srgb) png_set_sRGB_gAMA_and_cHRM(png, info, PNG_sRGB_INTENT_PERCEPTUAL);
   if (job->textCount > 0) png_set_text(png, info, job->text, job->textCount);
   // zlib level 2 with the Average filter on every row, not libpng's level 6 with each row's
@@ -287,7 +294,8 @@ bool writeAll(png_structp png, png_infop info, const WriteJob* job) {
 
 }  // namespace
 
-void writePng(const std::filesystem::path& path, const Image& image, const PngWriteOptions& options) {
+void writePng(const std::filesystem::path& path, const Image& image,
+              const PngWriteOptions& options) {
   APPARATUS_CHECK(options.bitDepth == 8 || options.bitDepth == 16);
   APPARATUS_CHECK(!image.empty());
   std::vector<int> sources;
@@ -346,8 +354,15 @@ void writePng(const std::filesystem::path& path, const Image& image, const PngWr
   std::FILE* file = std::fopen(out.path().c_str(), "wb");
   if (!file) failWrite(path, errno);
   WriteContext ctx;
-  WriteJob job{file, png_uint_32(image.width()), png_uint_32(image.height()), options.bitDepth,
-               colorType, options.encodeSrgb || options.tagSrgb, text.data(), int(text.size()), rows.data()};
+  WriteJob job{file,
+               png_uint_32(image.width()),
+               png_uint_32(image.height()),
+               options.bitDepth,
+               colorType,
+               options.encodeSrgb || options.tagSrgb,
+               text.data(),
+               int(text.size()),
+               rows.data()};
   errno = 0;
   bool ok = ctx.info && writeAll(ctx.png, ctx.info, &job);
   int writeErrno = ok ? 0 : errno;

@@ -35,7 +35,8 @@ Image readPng(const std::filesystem::path& path, const PngReadOptions& options =
               const ImageLimits& limits = {});
 Image readPngMemory(std::string_view bytes, const std::string& name,
                     const PngReadOptions& options = {}, const ImageLimits& limits = {});
-void writePng(const std::filesystem::path& path, const Image& image, const PngWriteOptions& options = {});
+void writePng(const std::filesystem::path& path, const Image& image,
+              const PngWriteOptions& options = {});
 
 ImageInfo probePngMemory(std::string_view bytes, const std::string& name);
 

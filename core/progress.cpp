@@ -16,7 +16,8 @@ static ProgressStyle resolveStyle(ProgressStyle requested) {
     if (std::strcmp(env, "plain") == 0) return ProgressStyle::Plain;
     if (std::strcmp(env, "tty") == 0) return ProgressStyle::Terminal;
   }
-  if (const char* ci = std::getenv("CI"); ci && std::strcmp(ci, "true") == 0) return ProgressStyle::Plain;
+  if (const char* ci = std::getenv("CI"); ci && std::strcmp(ci, "true") == 0)
+    return ProgressStyle::Plain;
   return ::isatty(STDERR_FILENO) ? ProgressStyle::Terminal : ProgressStyle::Plain;
 }
 
@@ -35,8 +36,9 @@ Progress::Progress(std::string label, std::int64_t total, std::string unit, Prog
       m_style(resolveStyle(style)),
       m_start(std::chrono::steady_clock::now()),
       m_lastDraw(m_start) {
-  if (m_style == ProgressStyle::Plain) std::fprintf(stderr, "%s: %lld %s\n", m_label.c_str(),
-                                                    static_cast<long long>(m_total), m_unit.c_str());
+  if (m_style == ProgressStyle::Plain)
+    std::fprintf(stderr, "%s: %lld %s\n", m_label.c_str(), static_cast<long long>(m_total),
+                 m_unit.c_str());
   else if (m_style == ProgressStyle::Terminal) {
     std::lock_guard lock(m_mutex);
     drawLocked(false);

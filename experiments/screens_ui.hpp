@@ -104,7 +104,8 @@ class Ui {
   std::deque<InputEvent> m_pending;
   std::vector<InputEvent> m_frameEvents;
   std::vector<InputEvent> m_refusedEvents;
-  std::map<int, std::int64_t> m_keyPressNs;  // held keys: their press's time, kAcceptNone if refused
+  std::map<int, std::int64_t>
+      m_keyPressNs;               // held keys: their press's time, kAcceptNone if refused
   unsigned m_refusedButtons = 0;  // mouse buttons likewise, one bit each
   std::int64_t m_lastReleaseNs = 0;
   std::int64_t m_lastPressNs = 0;

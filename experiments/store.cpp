@@ -378,8 +378,7 @@ std::optional<SessionRecord> Store::unfinishedSession(const std::string& partici
 int Store::participantsOf(const std::string& protocolName) {
   auto s = m_db.prepare(
       "SELECT COUNT(DISTINCT s.participant_id) FROM sessions s JOIN protocols pr ON pr.id = "
-      "s.protocol_id "
-      "WHERE pr.name = ?");
+      "s.protocol_id WHERE pr.name = ?");
   s.bind(1, protocolName);
   APPARATUS_CHECK(s.step());
   return int(s.columnInt(0));
@@ -461,9 +460,9 @@ std::int64_t Store::createSession(const NewSession& ns, const std::vector<Planne
   const std::int64_t participantId = upsertParticipant(ns.participant);
   const std::string now = nowUtc();
   auto ins = m_db.prepare(R"sql(
-    INSERT INTO sessions(participant_id, protocol_id, stimulus_set_id, session_number, counterbalance,
-                         seed, display_name, display_profile, software_version, observer, status,
-                         trials_total, created_utc, updated_utc)
+    INSERT INTO sessions(participant_id, protocol_id, stimulus_set_id, session_number,
+                         counterbalance, seed, display_name, display_profile, software_version,
+                         observer, status, trials_total, created_utc, updated_utc)
     VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, 'running', ?, ?, ?))sql");
   ins.bind(1, participantId)
       .bind(2, protocolId)
@@ -534,8 +533,10 @@ stimuli::Manifest Store::stimulusSetOf(std::int64_t sessionId) {
   if (!s.step()) throw core::InternalError(fmt::format("no session {} in the store", sessionId));
   json manifest = json::parse(s.columnText(0), nullptr, false);
   if (manifest.is_discarded())
-    throw core::Error("store.damaged", fmt::format("the stimulus set of session {} is not valid JSON", sessionId),
-                      core::FileLoc{file().string()}, "the database is damaged; check it with `apparatus sessions --check`");
+    throw core::Error("store.damaged",
+                      fmt::format("the stimulus set of session {} is not valid JSON", sessionId),
+                      core::FileLoc{file().string()},
+                      "the database is damaged; check it with `apparatus sessions --check`");
   return stimuli::manifestFromJson(manifest, file().string());
 }
 
@@ -544,7 +545,8 @@ stimuli::Manifest Store::stimulusSetOf(std::int64_t sessionId) {
 
 std::vector<PlannedTrial> Store::plan(std::int64_t sessionId) {
   auto s = m_db.prepare(R"sql(
-    SELECT idx, block, kind, practice, repetition, stimulus_0, stimulus_1, target_position, break_before
+    SELECT idx, block, kind, practice, repetition, stimulus_0, stimulus_1, target_position,
+           break_before
     FROM trials WHERE session_id = ? ORDER BY idx)sql");
   s.bind(1, sessionId);
   std::vector<PlannedTrial> out;
@@ -591,9 +593,9 @@ void Store::commitTrial(std::int64_t sessionId, const PlannedTrial& trial,
 
   sql::Transaction tx(m_db);
   auto upd = m_db.prepare(R"sql(
-    UPDATE trials SET done = 1, timed_out = ?, onset_ns = ?, onset_utc = ?, response_ns = ?, rt_ms = ?,
-                      flips = ?, dropped_frames = ?, refresh_hz = ?, mean_interval_ms = ?,
-                      max_late_ms = ?, committed_utc = ?
+    UPDATE trials SET done = 1, timed_out = ?, onset_ns = ?, onset_utc = ?, response_ns = ?,
+                      rt_ms = ?, flips = ?, dropped_frames = ?, refresh_hz = ?,
+                      mean_interval_ms = ?, max_late_ms = ?, committed_utc = ?
     WHERE session_id = ? AND idx = ? AND done = 0)sql");
   const FlipSummary& fs = result.flipSummary;
   upd.bind(1, result.timedOut ? 1 : 0)

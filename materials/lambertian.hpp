@@ -13,7 +13,8 @@ class Lambertian final : public Bsdf {
 
   Rgb eval(const Vec3& wo, const Vec3& wi) const override;
   double pdf(const Vec3& wo, const Vec3& wi) const override;
-  std::optional<BsdfSample> sample(const Vec3& wo, double u1, double u2, double uLobe) const override;
+  std::optional<BsdfSample> sample(const Vec3& wo, double u1, double u2,
+                                   double uLobe) const override;
 
   const Rgb& albedo() const { return m_albedo; }
 

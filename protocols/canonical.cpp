@@ -40,7 +40,8 @@ json toJson(const ExperimentSpec& e) {
   if (e.task == TaskKind::Rating) {
     json scales = json::array();
     for (const auto& s : e.scales)
-      scales.push_back({{"name", s.name}, {"left", s.left}, {"right", s.right}, {"question", s.question}});
+      scales.push_back(
+          {{"name", s.name}, {"left", s.left}, {"right", s.right}, {"question", s.question}});
     j["scales"] = scales;
   } else {
     j["question"] = e.question;
@@ -97,15 +98,17 @@ json canonicalJson(const Protocol& p) {
     }
   }
   json define = json::array();
-  for (const auto& d : p.stimuli.definitions) define.push_back({{"name", d.name}, {"expr", d.expression}});
-  return {{"apparatus", p.formatVersion},
-          {"name", p.name},
-          {"title", p.title},
-          {"description", p.description},
-          {"seed", p.seed},
-          {"stimuli", {{"space", spaceJson(p.stimuli.space)}, {"define", define}, {"blocks", blocks}}},
-          {"experiment", toJson(p.experiment)},
-          {"display", toJson(p.display)}};
+  for (const auto& d : p.stimuli.definitions)
+    define.push_back({{"name", d.name}, {"expr", d.expression}});
+  return {
+      {"apparatus", p.formatVersion},
+      {"name", p.name},
+      {"title", p.title},
+      {"description", p.description},
+      {"seed", p.seed},
+      {"stimuli", {{"space", spaceJson(p.stimuli.space)}, {"define", define}, {"blocks", blocks}}},
+      {"experiment", toJson(p.experiment)},
+      {"display", toJson(p.display)}};
 }
 
 std::string protocolHash(const Protocol& protocol) {

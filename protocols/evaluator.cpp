@@ -67,7 +67,8 @@ void Evaluator::apply(const std::vector<std::size_t>& levels, StimulusParams& pa
       continue;
     }
     value = normaliseNumber(value);
-    bool inRange = (b.loOpen ? value > b.lo : value >= b.lo) && (b.hiOpen ? value < b.hi : value <= b.hi);
+    bool inRange =
+        (b.loOpen ? value > b.lo : value >= b.lo) && (b.hiOpen ? value < b.hi : value <= b.hi);
     if (!inRange) {
       fail(myId, b.loc,
            {"protocol.range",
@@ -79,11 +80,12 @@ void Evaluator::apply(const std::vector<std::size_t>& levels, StimulusParams& pa
       continue;
     }
     if (b.integer && value != std::floor(value)) {
-      fail(myId, b.loc,
-           {"protocol.type",
-            fmt::format("{} = {} is not a whole number at {}", b.path, formatNumber(value), point()),
-            fmt::format("`{}` must give whole numbers at every point of the space",
-                        b.expr.canonical())});
+      fail(
+          myId, b.loc,
+          {"protocol.type",
+           fmt::format("{} = {} is not a whole number at {}", b.path, formatNumber(value), point()),
+           fmt::format("`{}` must give whole numbers at every point of the space",
+                       b.expr.canonical())});
       continue;
     }
     b.set(params, value);
@@ -120,7 +122,8 @@ void Evaluator::check(StimulusParams& params, const std::vector<std::size_t>* le
     std::size_t myId = id++;
     auto problem = c.check(params);
     if (!problem || !failures) continue;
-    if (levels) problem->message += fmt::format(" at {}", describePoint(m_protocol.stimuli.space, *levels));
+    if (levels)
+      problem->message += fmt::format(" at {}", describePoint(m_protocol.stimuli.space, *levels));
     failures->push_back({myId, c.loc, std::move(*problem)});
   }
 }

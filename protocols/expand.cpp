@@ -106,7 +106,8 @@ void expandEach(const Protocol& protocol, const std::function<void(const Stimulu
       spec.derived[protocol.stimuli.definitions[d].name] = normaliseNumber(derived[d]);
 
     spec.params = {{"space", numeric}, {"labels", labels}, {"stimulus", toJson(spec.stimulus)}};
-    spec.id = stimulusSlug(space, spec.space) + "-" + core::sha256Hex(spec.params.dump()).substr(0, 8);
+    spec.id =
+        stimulusSlug(space, spec.space) + "-" + core::sha256Hex(spec.params.dump()).substr(0, 8);
     if (!ids.insert(core::hash64(spec.id)).second) {
       throw core::Error("protocol.id-collision",
                         fmt::format("two stimuli of {} got the same id {}", protocol.name, spec.id),

@@ -18,7 +18,8 @@ namespace {
 bool validName(const std::string& s) {
   if (s.empty() || s.size() > 64) return false;
   auto ok = [](char c, bool first) {
-    return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || (!first && (c == '-' || c == '_' || c == '.'));
+    return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') ||
+           (!first && (c == '-' || c == '_' || c == '.'));
   };
   for (std::size_t i = 0; i < s.size(); ++i)
     if (!ok(s[i], i == 0)) return false;
@@ -29,8 +30,9 @@ void readTop(Reader& r, const YamlNode& root, Protocol& p, detail::StimulusTempl
   core::FileLoc fileLoc{r.file(), 1, 1};
   if (!root.isMap()) {
     r.error("protocol.type",
-            fmt::format("a protocol must be a map of settings (apparatus:, name:, stimuli:, ...), got {}",
-                        root.describe()),
+            fmt::format(
+                "a protocol must be a map of settings (apparatus:, name:, stimuli:, ...), got {}",
+                root.describe()),
             r.at(root), "start from one of the shipped protocols in protocols/");
     return;
   }
@@ -38,18 +40,21 @@ void readTop(Reader& r, const YamlNode& root, Protocol& p, detail::StimulusTempl
   if (const YamlNode* version = top.get("apparatus")) {
     auto nv = r.number(*version, "apparatus", false);
     if (nv && nv->value != Protocol::kFormatVersion) {
-      r.error("protocol.version",
-              fmt::format("this file is protocol format version {}; this apparatus reads version {}",
-                          formatNumber(nv->value), Protocol::kFormatVersion),
-              r.at(*version), fmt::format("write `apparatus: {}` and check docs/protocols.md, or "
-                                          "update apparatus", Protocol::kFormatVersion));
+      r.error(
+          "protocol.version",
+          fmt::format("this file is protocol format version {}; this apparatus reads version {}",
+                      formatNumber(nv->value), Protocol::kFormatVersion),
+          r.at(*version),
+          fmt::format("write `apparatus: {}` and check docs/protocols.md, or update apparatus",
+                      Protocol::kFormatVersion));
     }
   } else {
     top.missing("apparatus", "1");
   }
   top.text("name", &Protocol::name, Need::Required, TextRule::Line);
   if (top.has("name") && !p.name.empty() && !validName(p.name)) {
-    r.error("protocol.name", fmt::format("name '{}' is not a valid protocol name", printableText(p.name)),
+    r.error("protocol.name",
+            fmt::format("name '{}' is not a valid protocol name", printableText(p.name)),
             r.at(*root.find("name")),
             "use 1 to 64 lower-case letters, digits, '-', '_' or '.', starting with a letter or "
             "digit, e.g. hazy-gloss-rating");
@@ -116,7 +121,8 @@ void validatePoints(const Protocol& protocol, Diagnostics& diagnostics) {
   std::size_t count = 0;
   if (!evaluator.dependsOnSpace()) {
     // Every stimulus has the same blocks: check them once (definitions still per point).
-    for (SpaceWalker w(protocol.stimuli.space); !w.done() && protocol.stimuli.definitions.size(); w.next()) {
+    for (SpaceWalker w(protocol.stimuli.space); !w.done() && protocol.stimuli.definitions.size();
+         w.next()) {
       evaluator.apply(w.levels(), params, &failures);
       report(reported, count);
       if (count >= protocol.stimuli.definitions.size()) break;
@@ -163,8 +169,10 @@ Protocol loadFromString(const std::string& text, const std::string& name, const 
   // Whole-space checks only make sense on a protocol whose parts all read cleanly.
   if (diagnostics.ok()) {
     p.stimuli.compiled = tmpl;
-    for (const auto& b : tmpl->numbers) p.stimuli.bindings.push_back({b.path, b.expr.canonical(), b.loc});
-    for (const auto& b : tmpl->texts) p.stimuli.bindings.push_back({b.path, b.text.canonical(), b.loc});
+    for (const auto& b : tmpl->numbers)
+      p.stimuli.bindings.push_back({b.path, b.expr.canonical(), b.loc});
+    for (const auto& b : tmpl->texts)
+      p.stimuli.bindings.push_back({b.path, b.text.canonical(), b.loc});
     validatePoints(p, diagnostics);
   }
   diagnostics.throwIfAny();
@@ -191,7 +199,8 @@ Protocol load(const fs::path& path, const LoadOptions& options) {
     if (e.code() == "file.not-found")
       failWhole("protocol.file-not-found", "no such protocol file", display,
                 "check the path; the shipped protocols are in protocols/");
-    failWhole(e.code(), e.message(), display, e.hint().empty() ? std::string("check the file") : e.hint());
+    failWhole(e.code(), e.message(), display,
+              e.hint().empty() ? std::string("check the file") : e.hint());
   }
   LoadOptions named = options;
   named.displayName = display;

@@ -61,7 +61,8 @@ void readScales(Reader& r, Block<ExperimentSpec>& b) {
       core::FileLoc at = s.has("name") ? r.at(*scales->items[i].find("name")) : s.loc();
       auto [it, inserted] = seen.emplace(scale.name, at);
       if (!inserted) {
-        r.error("protocol.duplicate-scale", fmt::format("duplicate scale name '{}'", scale.name), at,
+        r.error("protocol.duplicate-scale", fmt::format("duplicate scale name '{}'", scale.name),
+                at,
                 fmt::format("scale names must be unique; '{}' is first used at line {}", scale.name,
                             it->second.line));
         continue;
@@ -86,7 +87,8 @@ std::optional<double> coordinateOf(const SpaceVariable& var, const YamlNode& val
     n = e->evaluateConstant();
   }
   double v = normaliseNumber(*n);
-  if (std::find(var.numbers.begin(), var.numbers.end(), v) == var.numbers.end()) return std::nullopt;
+  if (std::find(var.numbers.begin(), var.numbers.end(), v) == var.numbers.end())
+    return std::nullopt;
   return v;
 }
 
@@ -112,7 +114,9 @@ void checkReferences(Reader& r, const SpaceSpec& space, const PairingSpec& pairs
       if (it != pairs.reference.end()) {
         touches = true;
         if (var->isText) idx = long(it->second);
-        else idx = long(std::find(var->numbers.begin(), var->numbers.end(), it->second) - var->numbers.begin());
+        else
+          idx = long(std::find(var->numbers.begin(), var->numbers.end(), it->second) -
+                     var->numbers.begin());
       }
       refPos.push_back(idx);
     }
@@ -155,8 +159,9 @@ void checkReferences(Reader& r, const SpaceSpec& space, const PairingSpec& pairs
         std::vector<std::string> desc;
         for (std::size_t v = 0; v < idx.size(); ++v) {
           const SpaceVariable* var = space.find(f.variables[v]);
-          desc.push_back(fmt::format("{} = {}", var->name,
-                                     var->isText ? var->labels[idx[v]] : formatNumber(var->numbers[idx[v]])));
+          desc.push_back(
+              fmt::format("{} = {}", var->name,
+                          var->isText ? var->labels[idx[v]] : formatNumber(var->numbers[idx[v]])));
         }
         r.error("protocol.pairs",
                 fmt::format("the point {} has no reference point in stimuli.space.points",
@@ -202,7 +207,8 @@ void readPairs(Reader& r, Block<ExperimentSpec>& b, const SpaceSpec& space) {
     return;
   }
   if (!ref->isMap() || ref->keys.empty()) {
-    r.typeError(*ref, p.qualified("reference"), "a map of space variables and their reference values");
+    r.typeError(*ref, p.qualified("reference"),
+                "a map of space variables and their reference values");
     p.finish();
     return;
   }
@@ -215,7 +221,8 @@ void readPairs(Reader& r, Block<ExperimentSpec>& b, const SpaceSpec& space) {
     if (!var) {
       std::string hint = suggestion(key.text, names);
       r.error("protocol.unknown-variable",
-              fmt::format("the reference names '{}', which is not a space variable", printableText(key.text)),
+              fmt::format("the reference names '{}', which is not a space variable",
+                          printableText(key.text)),
               r.at(key.line, key.column), hint.empty() ? "name a variable of stimuli.space" : hint);
       ok = false;
       continue;
@@ -223,8 +230,10 @@ void readPairs(Reader& r, Block<ExperimentSpec>& b, const SpaceSpec& space) {
     auto coord = coordinateOf(*var, ref->items[k]);
     if (!coord) {
       r.error("protocol.pairs",
-              fmt::format("the reference value {} is not a value of {}", ref->items[k].describe(), var->name),
-              r.at(ref->items[k]), fmt::format("{} takes the values: {}", var->name, levelsText(*var)));
+              fmt::format("the reference value {} is not a value of {}", ref->items[k].describe(),
+                          var->name),
+              r.at(ref->items[k]),
+              fmt::format("{} takes the values: {}", var->name, levelsText(*var)));
       ok = false;
       continue;
     }
@@ -249,23 +258,29 @@ void readCorrect(Reader& r, Block<ExperimentSpec>& b, const SpaceSpec& space) {
     for (const auto& v : space.variables) names.push_back(v.name);
     std::string hint = suggestion(e.correct.variable, names);
     r.error("protocol.unknown-variable",
-            fmt::format("experiment.correct names '{}', which is not a space variable", e.correct.variable),
+            fmt::format("experiment.correct names '{}', which is not a space variable",
+                        e.correct.variable),
             at, hint.empty() ? "name a numeric variable of stimuli.space" : hint);
   } else if (var->isText) {
-    r.error("protocol.correct", fmt::format("experiment.correct needs a numeric variable; '{}' is text",
-                                            var->name),
-            at, "name a variable whose values are numbers");
+    r.error("protocol.correct",
+            fmt::format("experiment.correct needs a numeric variable; '{}' is text", var->name), at,
+            "name a variable whose values are numbers");
   } else if (e.pairs.kind == PairingKind::Reference && !e.pairs.reference.empty() &&
              !e.pairs.reference.count(var->name)) {
-    r.error("protocol.correct",
-            fmt::format("'{}' is not a reference variable, so both members of a pair share its value",
-                        var->name),
-            at, fmt::format("name one of the reference variables: {}",
-                            fmt::join([&] {
-                              std::vector<std::string> n;
-                              for (const auto& [k, v] : e.pairs.reference) n.push_back(k);
-                              return n;
-                            }(), ", ")));
+    r.error(
+        "protocol.correct",
+        fmt::format("'{}' is not a reference variable, so both members of a pair share its value",
+                    var->name),
+        at,
+        fmt::format("name one of the reference variables: {}", fmt::join(
+                                                                   [&] {
+                                                                     std::vector<std::string> n;
+                                                                     for (const auto& [k, v] :
+                                                                          e.pairs.reference)
+                                                                       n.push_back(k);
+                                                                     return n;
+                                                                   }(),
+                                                                   ", ")));
   }
 }
 
@@ -273,8 +288,9 @@ void readKeys(Reader& r, Block<ExperimentSpec>& b) {
   ExperimentSpec& e = b.target();
   Block<KeysSpec> k = b.child("keys", &ExperimentSpec::keys);
   std::map<std::string, std::string> seen;  // key name -> setting
-  for (auto [name, member] : {std::pair{"left", &KeysSpec::left}, std::pair{"right", &KeysSpec::right},
-                              std::pair{"next", &KeysSpec::next}}) {
+  for (auto [name, member] :
+       {std::pair{"left", &KeysSpec::left}, std::pair{"right", &KeysSpec::right},
+        std::pair{"next", &KeysSpec::next}}) {
     const YamlNode* v = k.has(name) ? k.get(name) : nullptr;
     k.text(name, member, Need::Optional, TextRule::Line);
     std::string& key = e.keys.*member;
@@ -288,15 +304,18 @@ void readKeys(Reader& r, Block<ExperimentSpec>& b) {
     const auto& names = keyNames();
     if (std::find(names.begin(), names.end(), key) == names.end()) {
       std::string hint = closestMatch(key, names);
-      r.error("protocol.key", fmt::format("experiment.keys.{} = '{}' is not a key name", name, printableText(key)),
-              at, hint.empty() ? "use a-z, 0-9, left, right, up, down, space, enter, tab or backspace"
-                               : fmt::format("did you mean '{}'?", hint));
+      r.error("protocol.key",
+              fmt::format("experiment.keys.{} = '{}' is not a key name", name, printableText(key)),
+              at,
+              hint.empty() ? "use a-z, 0-9, left, right, up, down, space, enter, tab or backspace"
+                           : fmt::format("did you mean '{}'?", hint));
       continue;
     }
     auto [it, inserted] = seen.emplace(key, name);
     if (!inserted) {
       r.error("protocol.key",
-              fmt::format("experiment.keys.{} and experiment.keys.{} are both '{}'", it->second, name, key),
+              fmt::format("experiment.keys.{} and experiment.keys.{} are both '{}'", it->second,
+                          name, key),
               at, "each response needs its own key");
     }
   }
@@ -348,13 +367,15 @@ void readExperiment(Reader& r, const YamlNode* node, const core::FileLoc& where,
         r.error("protocol.unknown-variable",
                 fmt::format("experiment.blocks.variable names '{}', which is not a space variable",
                             e.blocks.variable),
-                blocks.keyLoc("variable"), hint.empty() ? "name a variable of stimuli.space" : hint);
+                blocks.keyLoc("variable"),
+                hint.empty() ? "name a variable of stimuli.space" : hint);
       }
     } else {
       blocks.unused({"variable"}, fmt::format("with blocks of kind {}", toString(*blockKind)),
                     "remove it, or use kind: variable");
     }
-    if (*blockKind == BlockKind::Count) blocks.integer("count", &BlockSpec::count, 1, 1000, Need::Required);
+    if (*blockKind == BlockKind::Count)
+      blocks.integer("count", &BlockSpec::count, 1, 1000, Need::Required);
     else blocks.unused({"count"}, fmt::format("with blocks of kind {}", toString(*blockKind)),
                        "remove it, or use kind: count");
   }
@@ -364,13 +385,15 @@ void readExperiment(Reader& r, const YamlNode* node, const core::FileLoc& where,
   practice.integer("trials", &PracticeSpec::trials, 0, 1000);
   practice.choice("selection", &PracticeSpec::selection);
   practice.boolean("feedback", &PracticeSpec::feedback);
-  if (e.practice.feedback && (e.task == TaskKind::Rating || e.correct.choose == CorrectChoice::None))
-    r.error("protocol.feedback",
-            e.task == TaskKind::Rating ? "experiment.practice.feedback has no effect in a rating task"
-                                       : "experiment.practice.feedback needs experiment.correct",
-            practice.keyLoc("feedback"),
-            e.task == TaskKind::Rating ? "remove it; ratings have no correct answer"
-                                       : "add `correct: {choose: lower, variable: alpha}` (or higher)");
+  if (e.practice.feedback &&
+      (e.task == TaskKind::Rating || e.correct.choose == CorrectChoice::None))
+    r.error(
+        "protocol.feedback",
+        e.task == TaskKind::Rating ? "experiment.practice.feedback has no effect in a rating task"
+                                   : "experiment.practice.feedback needs experiment.correct",
+        practice.keyLoc("feedback"),
+        e.task == TaskKind::Rating ? "remove it; ratings have no correct answer"
+                                   : "add `correct: {choose: lower, variable: alpha}` (or higher)");
   practice.finish();
 
   Block<BreakSpec> breaks = b.child("breaks", &ExperimentSpec::breaks);
@@ -397,7 +420,8 @@ void readExperiment(Reader& r, const YamlNode* node, const core::FileLoc& where,
   b.finish();
 }
 
-void readDisplay(Reader& r, const YamlNode* node, const core::FileLoc& where, DisplaySpec& display) {
+void readDisplay(Reader& r, const YamlNode* node, const core::FileLoc& where,
+                 DisplaySpec& display) {
   Block<DisplaySpec> b(r, node, "display", "", display, {}, where);
   b.number("viewing_distance_cm", &DisplaySpec::viewingDistanceCm, Range::leftOpen(0, 1000));
   b.number("stimulus_deg", &DisplaySpec::stimulusDeg, Range::leftOpen(0, 120));

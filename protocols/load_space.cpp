@@ -37,8 +37,8 @@ std::optional<Level> readLevel(Reader& r, const YamlNode& node, const std::strin
       double v = e->evaluateConstant();
       if (!std::isfinite(v)) {
         r.error("protocol.expression",
-                fmt::format("{} = {} does not give a finite number", what, e->canonical()), r.at(node),
-                "check for a division by zero");
+                fmt::format("{} = {} does not give a finite number", what, e->canonical()),
+                r.at(node), "check for a division by zero");
         return std::nullopt;
       }
       return Level{false, v, {}};
@@ -47,15 +47,18 @@ std::optional<Level> readLevel(Reader& r, const YamlNode& node, const std::strin
   const std::string& t = node.value;
   if (t.empty() || t.size() > kMaxLabel || t.find('\n') != std::string::npos ||
       t.find("${") != std::string::npos) {
-    r.error("protocol.space-value",
-            fmt::format("{} = '{}' is not a usable text value", what, printableText(t)), r.at(node),
-            fmt::format("text values are one line of 1 to {} characters without ${{...}}", kMaxLabel));
+    r.error(
+        "protocol.space-value",
+        fmt::format("{} = '{}' is not a usable text value", what, printableText(t)), r.at(node),
+        fmt::format("text values are one line of 1 to {} characters without ${{...}}", kMaxLabel));
     return std::nullopt;
   }
   return Level{true, 0, t};
 }
 
-std::string levelText(const Level& l) { return l.isText ? "'" + l.text + "'" : formatNumber(l.number); }
+std::string levelText(const Level& l) {
+  return l.isText ? "'" + l.text + "'" : formatNumber(l.number);
+}
 
 // Fills `var` from a list of levels; reports mixed kinds and repeated values.
 bool setLevels(Reader& r, SpaceVariable& var, const std::vector<Level>& levels,
@@ -79,7 +82,8 @@ bool setLevels(Reader& r, SpaceVariable& var, const std::vector<Level>& levels,
     if (!seen.insert(key).second) {
       r.error("protocol.space-duplicate",
               fmt::format("{} lists the value {} twice", what, levelText(levels[i])),
-              r.at(*nodes[i]), "each value of a space variable must be different; remove the repeat");
+              r.at(*nodes[i]),
+              "each value of a space variable must be different; remove the repeat");
       ok = false;
       continue;
     }
@@ -177,13 +181,14 @@ bool readVariable(Reader& r, const YamlNode::Key& key, const YamlNode& node, Spa
     return ok && setLevels(r, var, levels, nodes, what);
   }
   if (node.isMap()) return readRange(r, node, var, what);
-  r.error("protocol.type",
-          fmt::format("{} must be a list of values or a range {{from, to, steps}}, got {}", what,
-                      node.describe()),
-          r.at(node),
-          fmt::format("write `{}: [0.1, 0.2]` or `{}: {{from: 0.1, to: 0.2, steps: 2}}`; a fixed value "
-                      "belongs in stimuli.define",
-                      key.text, key.text));
+  r.error(
+      "protocol.type",
+      fmt::format("{} must be a list of values or a range {{from, to, steps}}, got {}", what,
+                  node.describe()),
+      r.at(node),
+      fmt::format("write `{}: [0.1, 0.2]` or `{}: {{from: 0.1, to: 0.2, steps: 2}}`; a fixed value "
+                  "belongs in stimuli.define",
+                  key.text, key.text));
   return false;
 }
 
@@ -215,7 +220,8 @@ void readSpace(Reader& r, const YamlNode* node, const core::FileLoc& where, Spac
       continue;
     }
     if (!isIdentifier(key.text)) {
-      r.error("protocol.name", fmt::format("'{}' is not a valid variable name", printableText(key.text)),
+      r.error("protocol.name",
+              fmt::format("'{}' is not a valid variable name", printableText(key.text)),
               r.at(key.line, key.column),
               "use letters, digits and '_', starting with a letter, e.g. `alpha_w`");
       ok = false;
@@ -253,7 +259,8 @@ void readSpace(Reader& r, const YamlNode* node, const core::FileLoc& where, Spac
       } else {
         for (const auto& k : first.keys) {
           if (!isIdentifier(k.text) || reservedName(k.text)) {
-            r.error("protocol.name", fmt::format("'{}' is not a valid variable name", printableText(k.text)),
+            r.error("protocol.name",
+                    fmt::format("'{}' is not a valid variable name", printableText(k.text)),
                     r.at(k.line, k.column), "use letters, digits and '_', starting with a letter");
             ok = false;
           } else if (declared.count(k.text)) {
@@ -279,11 +286,12 @@ void readSpace(Reader& r, const YamlNode* node, const core::FileLoc& where, Spac
           }
           for (const auto& k : pt.keys) {
             if (std::find(names.begin(), names.end(), k.text) == names.end()) {
-              r.error("protocol.points",
-                      fmt::format("{} sets '{}', which the first point does not", ptWhat,
-                                  printableText(k.text)),
-                      r.at(k.line, k.column),
-                      fmt::format("every point sets the same variables: {}", fmt::join(names, ", ")));
+              r.error(
+                  "protocol.points",
+                  fmt::format("{} sets '{}', which the first point does not", ptWhat,
+                              printableText(k.text)),
+                  r.at(k.line, k.column),
+                  fmt::format("every point sets the same variables: {}", fmt::join(names, ", ")));
               ok = false;
             }
           }
@@ -291,8 +299,10 @@ void readSpace(Reader& r, const YamlNode* node, const core::FileLoc& where, Spac
           for (std::size_t v = 0; v < names.size(); ++v) {
             const YamlNode* value = pt.find(names[v]);
             if (!value) {
-              r.error("protocol.points", fmt::format("{} does not set '{}'", ptWhat, names[v]),
-                      r.at(pt), fmt::format("every point sets the same variables: {}", fmt::join(names, ", ")));
+              r.error(
+                  "protocol.points", fmt::format("{} does not set '{}'", ptWhat, names[v]),
+                  r.at(pt),
+                  fmt::format("every point sets the same variables: {}", fmt::join(names, ", ")));
               ok = false;
               continue;
             }
@@ -301,7 +311,8 @@ void readSpace(Reader& r, const YamlNode* node, const core::FileLoc& where, Spac
               ok = false;
               continue;
             }
-            tuple.push_back(level->isText ? "t:" + level->text : formatNumber(normaliseNumber(level->number)));
+            tuple.push_back(level->isText ? "t:" + level->text
+                                          : formatNumber(normaliseNumber(level->number)));
             columns[v].push_back(*level);
             columnNodes[v].push_back(value);
           }
@@ -314,7 +325,8 @@ void readSpace(Reader& r, const YamlNode* node, const core::FileLoc& where, Spac
         if (ok) {
           // Distinct values per variable (first-appearance order) and each point's indices.
           pointsFactor.levels = points->items.size();
-          pointsFactor.levelIndex.assign(pointsFactor.levels, std::vector<std::size_t>(names.size()));
+          pointsFactor.levelIndex.assign(pointsFactor.levels,
+                                         std::vector<std::size_t>(names.size()));
           for (std::size_t v = 0; v < names.size() && ok; ++v) {
             SpaceVariable var;
             var.name = names[v];
@@ -357,7 +369,8 @@ void readSpace(Reader& r, const YamlNode* node, const core::FileLoc& where, Spac
   if (zip) {
     std::string what = "stimuli.space.zip";
     std::vector<const YamlNode*> groupNodes;
-    if (zip->isSequence() && !zip->items.empty() && zip->items[0].isScalar()) groupNodes.push_back(zip);
+    if (zip->isSequence() && !zip->items.empty() && zip->items[0].isScalar())
+      groupNodes.push_back(zip);
     else if (zip->isSequence() && !zip->items.empty())
       for (const auto& g : zip->items) groupNodes.push_back(&g);
     if (groupNodes.empty()) {
@@ -406,10 +419,11 @@ void readSpace(Reader& r, const YamlNode* node, const core::FileLoc& where, Spac
           length = var->size();
           firstName = var->name;
         } else if (var->size() != length) {
-          r.error("protocol.zip",
-                  fmt::format("zipped variables need equally long lists: {} has {} values, {} has {}",
-                              firstName, length, var->name, var->size()),
-                  r.at(n), "zipped variables advance together, so give them the same number of values");
+          r.error(
+              "protocol.zip",
+              fmt::format("zipped variables need equally long lists: {} has {} values, {} has {}",
+                          firstName, length, var->name, var->size()),
+              r.at(n), "zipped variables advance together, so give them the same number of values");
           ok = false;
         }
         group.push_back(n.value);
@@ -440,7 +454,9 @@ void readSpace(Reader& r, const YamlNode* node, const core::FileLoc& where, Spac
     SpaceVariable& var = space.variables[i];
     ordered.push_back(var);
     std::size_t g = 0;
-    while (g < groups.size() && std::find(groups[g].begin(), groups[g].end(), var.name) == groups[g].end()) ++g;
+    while (g < groups.size() &&
+           std::find(groups[g].begin(), groups[g].end(), var.name) == groups[g].end())
+      ++g;
     if (g == groups.size()) {
       factors.push_back({{var.name}, var.size(), {}});
     } else if (placedGroups.insert(g).second) {
@@ -455,10 +471,11 @@ void readSpace(Reader& r, const YamlNode* node, const core::FileLoc& where, Spac
   if (size > kMaxStimuli) {
     std::string count = size == ~std::uint64_t(0) ? std::string("more than 10^19")
                                                    : fmt::format("{}", size);
-    r.error("protocol.space-too-large",
-            fmt::format("the stimulus space has {} points; at most {} are allowed", count, kMaxStimuli),
-            r.at(*node),
-            "use fewer values, or zip/points instead of crossing every variable with every other");
+    r.error(
+        "protocol.space-too-large",
+        fmt::format("the stimulus space has {} points; at most {} are allowed", count, kMaxStimuli),
+        r.at(*node),
+        "use fewer values, or zip/points instead of crossing every variable with every other");
   }
   (void)where;
 }
@@ -478,8 +495,8 @@ void readDefinitions(Reader& r, const YamlNode* node, StimuliSpec& stimuli,
     core::FileLoc loc = r.at(key.line, key.column);
     std::string what = "stimuli.define." + key.text;
     if (!isIdentifier(key.text)) {
-      r.error("protocol.name", fmt::format("'{}' is not a valid name", printableText(key.text)), loc,
-              "use letters, digits and '_', starting with a letter, e.g. `k_total`");
+      r.error("protocol.name", fmt::format("'{}' is not a valid name", printableText(key.text)),
+              loc, "use letters, digits and '_', starting with a letter, e.g. `k_total`");
       continue;
     }
     if (space.find(key.text)) {

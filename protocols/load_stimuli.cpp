@@ -27,15 +27,18 @@ void requireExtension(Block<T>& block, const char* key, FileRef T::*member,
   if (!block.has(key)) return;
   auto acc = block.access();
   std::string what = block.qualified(key);
-  block.reader().addCheck(block.reader().at(*block.get(key)), [acc, member, extensions, kind, what](Params& p) -> std::optional<Problem> {
-    const FileRef& ref = acc(p).*member;
-    if (ref.empty()) return std::nullopt;
-    std::string ext = lowerExtension(ref.written);
-    if (std::find(extensions.begin(), extensions.end(), ext) != extensions.end()) return std::nullopt;
-    return Problem{"protocol.file-type",
-                   fmt::format("{} = '{}' is not {}", what, printableText(ref.written), kind),
-                   fmt::format("name a file ending in .{}", fmt::join(extensions, " or ."))};
-  });
+  block.reader().addCheck(
+      block.reader().at(*block.get(key)),
+      [acc, member, extensions, kind, what](Params& p) -> std::optional<Problem> {
+        const FileRef& ref = acc(p).*member;
+        if (ref.empty()) return std::nullopt;
+        std::string ext = lowerExtension(ref.written);
+        if (std::find(extensions.begin(), extensions.end(), ext) != extensions.end())
+          return std::nullopt;
+        return Problem{"protocol.file-type",
+                       fmt::format("{} = '{}' is not {}", what, printableText(ref.written), kind),
+                       fmt::format("name a file ending in .{}", fmt::join(extensions, " or ."))};
+      });
 }
 
 void readFresnel(Block<FresnelSpec> b) {
@@ -56,10 +59,11 @@ void readHazyGloss(Block<HazyGlossSpec> b, bool withFresnel) {
   b.reader().addCheck(b.loc(), [acc, path](Params& p) -> std::optional<Problem> {
     const HazyGlossSpec& h = acc(p);
     if (h.kN + h.kW > 1 + 1e-12)
-      return Problem{"protocol.range",
-                     fmt::format("{}: k_n + k_w = {} is more than 1", path, formatNumber(h.kN + h.kW)),
-                     "the two lobes together cannot reflect more light than arrives; lower k_n or "
-                     "k_w (the seed's silver uses k_n + k_w = 0.95)"};
+      return Problem{
+          "protocol.range",
+          fmt::format("{}: k_n + k_w = {} is more than 1", path, formatNumber(h.kN + h.kW)),
+          "the two lobes together cannot reflect more light than arrives; lower k_n or "
+          "k_w (the seed's silver uses k_n + k_w = 0.95)"};
     if (h.alphaN > h.alphaW)
       return Problem{"protocol.range",
                      fmt::format("{}: the narrow lobe is wider than the wide one (alpha_n = {} > "
@@ -83,7 +87,8 @@ void readScratchLayer(Block<ScratchLayerSpec> b) {
   b.seed("seed", &ScratchLayerSpec::seed);
   Block<ScratchProfileSpec> pb = b.child("profile", &ScratchLayerSpec::profile);
   const YamlNode* shapeNode = pb.has("shape") ? pb.get("shape") : nullptr;
-  bool templated = shapeNode && shapeNode->isScalar() && shapeNode->value.find("${") != std::string::npos;
+  bool templated =
+      shapeNode && shapeNode->isScalar() && shapeNode->value.find("${") != std::string::npos;
   pb.choice("shape", &ScratchProfileSpec::shape, Need::Optional, true);
   pb.number("width_um", &ScratchProfileSpec::widthUm, Range::leftOpen(0, 1000));
   ScratchProfileShape shape = pb.target().shape;
@@ -115,7 +120,8 @@ void readScratchLayer(Block<ScratchLayerSpec> b) {
   b.reader().addCheck(pb.loc(), [acc, path](Params& p) -> std::optional<Problem> {
     const ScratchProfileSpec& s = acc(p);
     if (s.shape == ScratchProfileShape::Measured && s.file.empty())
-      return Problem{"protocol.missing-key", fmt::format("{}: a measured profile needs a file", path),
+      return Problem{"protocol.missing-key",
+                     fmt::format("{}: a measured profile needs a file", path),
                      "add `file: <CSV file of x_um, z_um lines>`"};
     if (s.shape == ScratchProfileShape::VGroove && s.openingDeg != 0 && s.openingDeg < 10)
       return Problem{"protocol.range",
@@ -234,7 +240,9 @@ void readShape(Block<ShapeSpec> b) {
       b.integer("detail", &ShapeSpec::detail, 1, 6);
       b.unused({"curvature", "file"}, on, hint);
       break;
-    case ShapeKind::Sphere: b.unused({"seed", "bumpiness", "detail", "curvature", "file"}, on, hint); break;
+    case ShapeKind::Sphere:
+      b.unused({"seed", "bumpiness", "detail", "curvature", "file"}, on, hint);
+      break;
     case ShapeKind::Plate:
       b.number("curvature", &ShapeSpec::curvature, Range::closed(0, 2));
       b.unused({"seed", "bumpiness", "detail", "file"}, on, hint);
@@ -272,7 +280,8 @@ void readCamera(Block<CameraSpec> b) {
   b.number("fill", &CameraSpec::fill, Range::leftOpen(0, 1));
   b.number("elevation_deg", &CameraSpec::elevationDeg, Range::closed(-89, 89));
   b.number("azimuth_deg", &CameraSpec::azimuthDeg, Range::closed(-3600, 3600));
-  if (*kind == CameraKind::Perspective) b.number("fov_deg", &CameraSpec::fovDeg, Range::open(0, 170));
+  if (*kind == CameraKind::Perspective)
+    b.number("fov_deg", &CameraSpec::fovDeg, Range::open(0, 170));
   else b.unused({"fov_deg"}, "on an orthographic camera", "remove it, or use kind: perspective");
   b.finish();
 }
@@ -303,7 +312,8 @@ void readRender(Block<RenderSpec> b) {
   if (const YamlNode* size = b.get("size")) {
     std::vector<const YamlNode*> parts;
     if (size->isScalar()) parts = {size, size};
-    else if (size->isSequence() && size->items.size() == 2) parts = {&size->items[0], &size->items[1]};
+    else if (size->isSequence() && size->items.size() == 2)
+      parts = {&size->items[0], &size->items[1]};
     else r.typeError(*size, b.qualified("size"), "a size in pixels, e.g. 512 or [640, 480]");
     int* out[2] = {&b.target().width, &b.target().height};
     for (std::size_t i = 0; i < parts.size(); ++i) {
@@ -330,9 +340,10 @@ void readRender(Block<RenderSpec> b) {
   r.addCheck(b.loc(), [acc, path](Params& p) -> std::optional<Problem> {
     const RenderSpec& s = acc(p);
     if (s.minSpp > s.maxSpp)
-      return Problem{"protocol.range",
-                     fmt::format("{}: min_spp = {} is more than max_spp = {}", path, s.minSpp, s.maxSpp),
-                     "raise max_spp or lower min_spp"};
+      return Problem{
+          "protocol.range",
+          fmt::format("{}: min_spp = {} is more than max_spp = {}", path, s.minSpp, s.maxSpp),
+          "raise max_spp or lower min_spp"};
     return std::nullopt;
   });
   b.finish();
@@ -347,14 +358,16 @@ void readToneMap(Block<ToneMapSpec> b) {
       parseEnum<ExposureMode>(exposure->value)) {
     t.exposureMode = *parseEnum<ExposureMode>(exposure->value);
     if (t.exposureMode == ExposureMode::Fixed)
-      r.error("protocol.type", fmt::format("{} = fixed needs the scale itself", b.qualified("exposure")),
-              r.at(*exposure), "write the multiplier, e.g. `exposure: 1.5`, or `exposure: set-percentile`");
+      r.error("protocol.type",
+              fmt::format("{} = fixed needs the scale itself", b.qualified("exposure")),
+              r.at(*exposure),
+              "write the multiplier, e.g. `exposure: 1.5`, or `exposure: set-percentile`");
   } else if (exposure) {
     t.exposureMode = ExposureMode::Fixed;
     if (exposure->isScalar() && isIdentifier(exposure->value)) {
       r.error("protocol.unknown-value",
-              fmt::format("{} = '{}' is neither a number nor set-percentile", b.qualified("exposure"),
-                          printableText(exposure->value)),
+              fmt::format("{} = '{}' is neither a number nor set-percentile",
+                          b.qualified("exposure"), printableText(exposure->value)),
               r.at(*exposure),
               closestMatch(exposure->value, {"set-percentile"}).empty()
                   ? "write a multiplier such as 1.5, or set-percentile"
@@ -415,7 +428,8 @@ void readManipulation(Block<ManipulationSpec> b, bool fromSource, bool hasHaloLa
                 f.has("mask") ? f.keyLoc("mask") : b.loc(),
                 "add `mask:` to stimuli.source, or set `mask: none` to warp the whole image");
       }
-      b.unused({"gain", "operator", "beta", "pattern", "pattern_file", "pattern_scale", "anchors", "mix"},
+      b.unused({"gain", "operator", "beta", "pattern", "pattern_file", "pattern_scale", "anchors",
+                "mix"},
                "on a flow-warp", hint);
       break;
     }
@@ -424,8 +438,10 @@ void readManipulation(Block<ManipulationSpec> b, bool fromSource, bool hasHaloLa
       h.number("gain", &HaloGainSpec::gain, Range::closed(0, 10), Need::Required);
       if (!hasHaloLayers)
         r.error("protocol.manipulation",
-                fmt::format("{}: halo-gain needs a rendered hazy-gloss or haze-edit material", b.path()),
-                b.loc(), "it rescales the render's halo layer; use it with material model: hazy-gloss");
+                fmt::format("{}: halo-gain needs a rendered hazy-gloss or haze-edit material",
+                            b.path()),
+                b.loc(),
+                "it rescales the render's halo layer; use it with material model: hazy-gloss");
       b.unused({"alpha", "gamma", "mask", "mask_file", "estimator", "operator", "beta", "pattern",
                 "pattern_file", "pattern_scale", "anchors", "mix"},
                "on a halo-gain", hint);
@@ -484,8 +500,10 @@ void readManipulation(Block<ManipulationSpec> b, bool fromSource, bool hasHaloLa
       }
       if (fromSource)
         r.error("protocol.manipulation",
-                fmt::format("{}: surface-flow needs the depth and normal buffers of a render", b.path()),
-                b.loc(), "use it on rendered stimuli (remove stimuli.source), or use flow-warp on images");
+                fmt::format("{}: surface-flow needs the depth and normal buffers of a render",
+                            b.path()),
+                b.loc(),
+                "use it on rendered stimuli (remove stimuli.source), or use flow-warp on images");
       b.unused({"gain", "mask", "mask_file", "estimator"}, "on a surface-flow", hint);
       break;
     }
@@ -505,8 +523,9 @@ void readStimulusBlocks(Block<StimulusParams>& blocks) {
   if (fromSource) {
     base.source.emplace();
     const YamlNode* node = blocks.get("source");
-    Block<SourceSpec> s(r, node, "stimuli.source", "/source", *base.source,
-                        [](Params& p) -> SourceSpec& { return *p.source; }, blocks.keyLoc("source"));
+    Block<SourceSpec> s(
+        r, node, "stimuli.source", "/source", *base.source,
+        [](Params& p) -> SourceSpec& { return *p.source; }, blocks.keyLoc("source"));
     if (s.given()) s.file("image", &SourceSpec::image, Need::Required, true);
     requireExtension(s, "image", &SourceSpec::image, {"png", "exr"}, "a PNG or EXR image");
     s.file("mask", &SourceSpec::mask, Need::Optional, true);
@@ -518,9 +537,11 @@ void readStimulusBlocks(Block<StimulusParams>& blocks) {
                     "remove it, or remove stimuli.source to render the stimuli");
     }
   } else {
-    if (auto b = blocks.child("material", &Params::material, Need::Required); b.given()) readMaterial(b);
+    if (auto b = blocks.child("material", &Params::material, Need::Required); b.given())
+      readMaterial(b);
     if (auto b = blocks.child("shape", &Params::shape, Need::Required); b.given()) readShape(b);
-    if (auto b = blocks.child("lighting", &Params::lighting, Need::Required); b.given()) readLighting(b);
+    if (auto b = blocks.child("lighting", &Params::lighting, Need::Required); b.given())
+      readLighting(b);
     readCamera(blocks.child("camera", &Params::camera));
     readAnimation(blocks.child("animation", &Params::animation));
     readRender(blocks.child("render", &Params::render));

@@ -22,7 +22,8 @@ long expectedMember(const ExperimentSpec& e, const std::map<std::string, double>
 // coordinates compare equal and an expression such as `-1 * 0` gives -0).
 std::string key(const std::map<std::string, double>& c) {
   std::string out;
-  for (const auto& [name, value] : c) out += fmt::format("{}={};", name, value == 0.0 ? 0.0 : value);
+  for (const auto& [name, value] : c)
+    out += fmt::format("{}={};", name, value == 0.0 ? 0.0 : value);
   return out;
 }
 
@@ -49,9 +50,10 @@ std::vector<StimulusPair> formPairs(const ExperimentSpec& e,
     for (const auto& [name, value] : e.pairs.reference) {
       auto it = partner.find(name);
       if (it == partner.end())
-        throw core::Error("protocol.pairs",
-                          fmt::format("stimulus {} has no coordinate '{}' for the reference", i, name),
-                          {}, "the stimulus set does not belong to this protocol's space");
+        throw core::Error(
+            "protocol.pairs",
+            fmt::format("stimulus {} has no coordinate '{}' for the reference", i, name), {},
+            "the stimulus set does not belong to this protocol's space");
       if (it->second != value) isReference = false;
       it->second = value;
     }

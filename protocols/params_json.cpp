@@ -21,7 +21,9 @@ double normaliseNumber(double value) {
 namespace {
 
 json num(double v) { return normaliseNumber(v); }
-json triple(const std::array<double, 3>& a) { return json::array({num(a[0]), num(a[1]), num(a[2])}); }
+json triple(const std::array<double, 3>& a) {
+  return json::array({num(a[0]), num(a[1]), num(a[2])});
+}
 
 json fresnelJson(const FresnelSpec& f) { return {{"eta", num(f.eta)}, {"k", num(f.k)}}; }
 
@@ -85,7 +87,8 @@ json materialJson(const MaterialSpec& m) {
 }
 
 json shapeJson(const ShapeSpec& s) {
-  json j = {{"kind", toString(s.kind)}, {"size_cm", num(s.sizeCm)}, {"rotate_deg", triple(s.rotateDeg)}};
+  json j = {
+      {"kind", toString(s.kind)}, {"size_cm", num(s.sizeCm)}, {"rotate_deg", triple(s.rotateDeg)}};
   switch (s.kind) {
     case ShapeKind::Blob:
       j["seed"] = s.seed;
@@ -100,14 +103,18 @@ json shapeJson(const ShapeSpec& s) {
 }
 
 json lightingJson(const LightingSpec& l) {
-  json j = {{"kind", toString(l.kind)}, {"rotate_deg", num(l.rotateDeg)}, {"intensity", num(l.intensity)}};
+  json j = {{"kind", toString(l.kind)},
+            {"rotate_deg", num(l.rotateDeg)},
+            {"intensity", num(l.intensity)}};
   if (l.kind == LightingKind::Envmap) j["envmap"] = l.envmap.written;
   else j["preset"] = toString(l.preset);
   return j;
 }
 
 json cameraJson(const CameraSpec& c) {
-  json j = {{"kind", toString(c.kind)}, {"fill", num(c.fill)}, {"elevation_deg", num(c.elevationDeg)},
+  json j = {{"kind", toString(c.kind)},
+            {"fill", num(c.fill)},
+            {"elevation_deg", num(c.elevationDeg)},
             {"azimuth_deg", num(c.azimuthDeg)}};
   if (c.kind == CameraKind::Perspective) j["fov_deg"] = num(c.fovDeg);
   return j;
@@ -229,7 +236,8 @@ E getEnum(const json& j, const char* key, const std::string& what) {
 }
 std::array<double, 3> getTriple(const json& j, const char* key, const std::string& what) {
   const json& v = at(j, key, what);
-  if (!v.is_array() || v.size() != 3) bad(what, fmt::format("'{}' is not a list of 3 numbers", key));
+  if (!v.is_array() || v.size() != 3)
+    bad(what, fmt::format("'{}' is not a list of 3 numbers", key));
   std::array<double, 3> out{};
   for (int i = 0; i < 3; ++i) {
     if (!v[i].is_number()) bad(what, fmt::format("'{}' is not a list of 3 numbers", key));
@@ -277,7 +285,9 @@ MaterialSpec materialFrom(const json& j, const std::string& w) {
           s.base.k = getNum(base, "k", w);
           break;
         case ScratchBaseKind::HazyGloss: hazyGlossFrom(base, s.base.hazyGloss, w); break;
-        case ScratchBaseKind::Lambertian: s.base.lambertian.albedo = getTriple(base, "albedo", w); break;
+        case ScratchBaseKind::Lambertian:
+          s.base.lambertian.albedo = getTriple(base, "albedo", w);
+          break;
       }
       const json& layers = at(j, "layers", w);
       if (!layers.is_array()) bad(w, "'layers' is not a list");
@@ -438,7 +448,8 @@ StimulusParams stimulusParamsFromJson(const json& j, const std::string& w) {
   } else {
     p.animation.frames = 1;
   }
-  if (p.animation.kind == AnimationKind::Rock) p.animation.amplitudeDeg = getNum(a, "amplitude_deg", w);
+  if (p.animation.kind == AnimationKind::Rock)
+    p.animation.amplitudeDeg = getNum(a, "amplitude_deg", w);
   const json& r = at(j, "render", w);
   const json& size = at(r, "size", w);
   if (!size.is_array() || size.size() != 2 || !size[0].is_number_integer() ||
@@ -454,7 +465,8 @@ StimulusParams stimulusParamsFromJson(const json& j, const std::string& w) {
   if (r.contains("probe_table")) p.render.probeTable = getEnum<ProbeTableUse>(r, "probe_table", w);
   if (r.contains("shown_over")) {
     p.render.shownOver = getNum(r, "shown_over", w);
-    if (!(p.render.shownOver >= 0 && p.render.shownOver <= 1)) bad(w, "'shown_over' is outside [0, 1]");
+    if (!(p.render.shownOver >= 0 && p.render.shownOver <= 1))
+      bad(w, "'shown_over' is outside [0, 1]");
   }
   return p;
 }

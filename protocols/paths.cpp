@@ -67,12 +67,12 @@ std::optional<Problem> PathContext::resolve(const std::string& written, fs::path
     fs::file_status status = fs::status(canon, ec);
     if (ec || !fs::exists(status)) {
       std::string close = nearbyName(canon);
-      std::string hint = close.empty()
-                             ? fmt::format("looked for {}; {}", canon.string(),
-                                           asset ? "assets/... paths start at the project's "
-                                                   "assets folder"
-                                                 : "relative paths start at the protocol's folder")
-                             : fmt::format("did you mean '{}'? (looked for {})", close, canon.string());
+      std::string hint =
+          close.empty() ? fmt::format("looked for {}; {}", canon.string(),
+                                      asset ? "assets/... paths start at the project's "
+                                              "assets folder"
+                                            : "relative paths start at the protocol's folder")
+                        : fmt::format("did you mean '{}'? (looked for {})", close, canon.string());
       return Problem{"protocol.file-not-found", fmt::format("file '{}' does not exist", written),
                      hint};
     }

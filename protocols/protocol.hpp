@@ -235,7 +235,7 @@ enum class SurfaceFlowPattern { Noise, File };
 struct FlowWarpSpec {
   double alpha = 0;            // signed displacement in units of the scale s, [-2, 2];
                                // < 0 sharper, > 0 rounder, 0 the identity
-  double gamma = 0.5;          // scale-selection bias, [0, 1.5]: larger values alter larger features
+  double gamma = 0.5;  // scale-selection bias, [0, 1.5]: larger values alter larger features
   WarpMask mask = WarpMask::Alpha;  // Alpha: the render's alpha or the source's mask
   FileRef maskFile;            // mask == File
   WarpEstimator estimator = WarpEstimator::StructureTensor;

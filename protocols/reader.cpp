@@ -88,15 +88,17 @@ std::optional<Reader::NumberValue> Reader::number(const YamlNode& node, const st
     if (it == m_names.end()) {
       std::string hint = closestMatch(name, known);
       if (!hint.empty()) hint = fmt::format("did you mean '{}'?", hint);
-      else if (known.empty()) hint = "declare it under stimuli.space (values to vary) or stimuli.define";
+      else if (known.empty())
+        hint = "declare it under stimuli.space (values to vary) or stimuli.define";
       else hint = fmt::format("known variables: {}", fmt::join(known, ", "));
-      error("protocol.unknown-variable", fmt::format("unknown variable '{}' in {}", name, what), loc,
-            hint);
+      error("protocol.unknown-variable", fmt::format("unknown variable '{}' in {}", name, what),
+            loc, hint);
       ok = false;
     } else if (it->second.text) {
       error("protocol.text-variable",
             fmt::format("'{}' is a text variable and cannot be used in arithmetic", name), loc,
-            fmt::format("use it as ${{{}}} in a file name or a kind, or give it numeric values", name));
+            fmt::format("use it as ${{{}}} in a file name or a kind, or give it numeric values",
+                        name));
       ok = false;
     } else {
       slots.push_back(it->second.slot);
@@ -120,8 +122,8 @@ std::optional<std::string> Reader::text(const YamlNode& node, const std::string&
   }
   constexpr std::size_t kMaxText = 20000;
   if (node.value.size() > kMaxText) {
-    error("protocol.range", fmt::format("{} is longer than {} characters", what, kMaxText), at(node),
-          "shorten the text");
+    error("protocol.range", fmt::format("{} is longer than {} characters", what, kMaxText),
+          at(node), "shorten the text");
     return std::nullopt;
   }
   if (rule == TextRule::Identifier && !isIdentifier(node.value)) {

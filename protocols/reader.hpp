@@ -281,7 +281,8 @@ class Block {
 
   // One of the names of enum E. With allowTemplate, "${variable}" picks it per point.
   template <typename E>
-  void choice(const char* key, E T::*member, Need need = Need::Optional, bool allowTemplate = false) {
+  void choice(const char* key, E T::*member, Need need = Need::Optional,
+              bool allowTemplate = false) {
     const YamlNode* v = get(key);
     if (!v) {
       if (need == Need::Required)
@@ -392,7 +393,8 @@ class Block {
       return;
     }
     if (!v->isSequence() || v->items.size() != 3) {
-      m_r.typeError(*v, what, allowScalar ? "a number or a list of 3 numbers" : "a list of 3 numbers");
+      m_r.typeError(*v, what,
+                    allowScalar ? "a number or a list of 3 numbers" : "a list of 3 numbers");
       return;
     }
     for (int i = 0; i < 3; ++i) {
@@ -424,7 +426,8 @@ class Block {
       Access outer = m_access;
       acc = [outer, member](StimulusParams& p) -> U& { return outer(p).*member; };
     }
-    return Block<U>(m_r, v, qualified(key), m_pointer + "/" + key, m_target.*member, acc, keyLoc(key));
+    return Block<U>(m_r, v, qualified(key), m_pointer + "/" + key, m_target.*member, acc,
+                    keyLoc(key));
   }
 
   // The same map, read into a member struct (a flat key set spread over nested structs).

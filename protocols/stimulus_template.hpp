@@ -63,7 +63,8 @@ struct TextBinding {
   TextTemplate text;
   // Checks a value (resolving it when it names a file); pure, so its result can be cached per
   // distinct text.
-  std::function<std::optional<Problem>(const std::string&, std::filesystem::path& resolved)> prepare;
+  std::function<std::optional<Problem>(const std::string&, std::filesystem::path& resolved)>
+      prepare;
   // Stores a value that prepare() accepted.
   std::function<void(StimulusParams&, const std::string&, const std::filesystem::path&)> set;
 };

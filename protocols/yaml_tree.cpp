@@ -28,8 +28,9 @@ std::string YamlNode::describe() const {
     case Kind::Null: return "nothing";
     case Kind::Map: return keys.empty() ? "an empty map" : "a map";
     case Kind::Sequence:
-      return items.empty() ? "an empty list"
-                           : fmt::format("a list of {} value{}", items.size(), items.size() == 1 ? "" : "s");
+      return items.empty()
+                 ? "an empty list"
+                 : fmt::format("a list of {} value{}", items.size(), items.size() == 1 ? "" : "s");
     case Kind::Scalar: {
       std::string shown = value.size() > 40 ? value.substr(0, 37) + "..." : value;
       for (char& c : shown)
@@ -49,7 +50,11 @@ namespace {
 std::size_t utf8Length(std::string_view text, std::size_t i) {
   auto b = [&](std::size_t k) { return static_cast<unsigned char>(text[k]); };
   unsigned char c = b(i);
-  std::size_t len = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xe ? 3 : (c >> 3) == 0x1e ? 4 : 0;
+  std::size_t len = c < 0x80           ? 1
+                    : (c >> 5) == 0x6  ? 2
+                    : (c >> 4) == 0xe  ? 3
+                    : (c >> 3) == 0x1e ? 4
+                                       : 0;
   if (len == 0 || i + len > text.size()) return 0;
   for (std::size_t k = 1; k < len; ++k)
     if ((b(i + k) & 0xc0) != 0x80) return 0;
@@ -316,11 +321,11 @@ PrescanResult prescanYaml(std::string_view text, int maxDepth) {
         return failAt("protocol.tab-indent", "a tab is used for indentation",
                       "YAML indents with spaces only; replace the tab with spaces",
                       scan.failedLine(), scan.failedColumn());
-      PrescanResult r = failAt(
-          "protocol.too-deep",
-          fmt::format("the file nests lists and maps more than {} levels deep", maxDepth),
-          "a protocol needs only a few levels; look for runaway brackets or indentation", scan.failedLine(),
-          scan.failedColumn());
+      PrescanResult r =
+          failAt("protocol.too-deep",
+                 fmt::format("the file nests lists and maps more than {} levels deep", maxDepth),
+                 "a protocol needs only a few levels; look for runaway brackets or indentation",
+                 scan.failedLine(), scan.failedColumn());
       r.estimatedDepth = scan.maxSeen();
       return r;
     }
@@ -411,7 +416,9 @@ class TreeBuilder : public YAML::EventHandler {
     node.line = mark.line + 1;
     node.column = mark.column + 1;
   }
-  core::FileLoc loc(const YAML::Mark& mark) const { return {m_file, mark.line + 1, mark.column + 1}; }
+  core::FileLoc loc(const YAML::Mark& mark) const {
+    return {m_file, mark.line + 1, mark.column + 1};
+  }
 
   [[noreturn]] void fatal(const std::string& code, const YAML::Mark& mark, std::string message,
                           std::string hint) {
@@ -425,8 +432,8 @@ class TreeBuilder : public YAML::EventHandler {
       m_diagnostics.error("protocol.too-large",
                           fmt::format("the file holds more than {} values", kMaxYamlNodes),
                           {m_file, line, column},
-                          "a protocol needs far fewer values; use a range "
-                          "({from, to, steps}) instead of a long list");
+                          "a protocol needs far fewer values; use a range ({from, to, steps}) "
+                          "instead of a long list");
       throw Abort{};
     }
   }
@@ -518,7 +525,8 @@ std::optional<YamlNode> parseYaml(std::string_view text, const std::string& file
     diagnostics.error("protocol.too-large",
                       fmt::format("the file is {} bytes; a protocol may have at most {} bytes",
                                   text.size(), kMaxFileBytes),
-                      {fileName, 0, 0}, "a protocol needs far less; use ranges instead of long lists");
+                      {fileName, 0, 0},
+                      "a protocol needs far less; use ranges instead of long lists");
     return std::nullopt;
   }
   PrescanResult scan = prescanYaml(text, kMaxNestingDepth);

@@ -109,7 +109,8 @@ double Distribution2D::pdf(double u, double v) const {
   auto col = std::size_t(std::clamp(u * double(m_width), 0.0, double(m_width - 1)));
   const CdfTable t = row(r);
   // The same product, in the same order, as sample() reports.
-  return m_marginal.cellPdf(r) * Distribution1D::densityBetween(t.cdf[col], t.cdf[col + 1], m_width);
+  return m_marginal.cellPdf(r) *
+         Distribution1D::densityBetween(t.cdf[col], t.cdf[col + 1], m_width);
 }
 
 }  // namespace apparatus::renderer

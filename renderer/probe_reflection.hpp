@@ -13,8 +13,8 @@
 // from the same light and BSDF samples that estimate the real first bounce (where nothing can
 // shadow the point, with light samples in only a share of the first pass: render.cpp,
 // tracePath). Where nothing shadows the point the two estimates nearly cancel; where something
-// does, the difference is the light it takes away. The estimate stays unbiased for any node spacing; the only error is
-// the quadrature of T at the nodes (see the .cpp and the tests).
+// does, the difference is the light it takes away. The estimate stays unbiased for any node
+// spacing; the only error is the quadrature of T at the nodes (see the .cpp and the tests).
 //
 // The lobes are cut where e^(−tan²θh/α²) < e^−12 in both the table and c_l, so the cut adds
 // no difference between the two. Directions and normals are in the probe's (map) frame.

@@ -742,7 +742,8 @@ void extendCoverage(const FrameContext& ctx, int x, int y, int width, PixelAccum
   traceCameraRays(ctx, x, y, width, from, to, rays, [&](std::uint32_t i, bool found) {
     if (found) {
       acc.coverageHits += 1;
-      acc.coverageBlockHits[std::min<std::uint32_t>(kMaxBlocks - 1, i / acc.coverageBlockSize)] += 1;
+      acc.coverageBlockHits[std::min<std::uint32_t>(kMaxBlocks - 1, i / acc.coverageBlockSize)] +=
+          1;
     }
     return true;
   });
@@ -926,7 +927,8 @@ void secondPassPixel(const FrameContext& ctx, int x, int y, Film& film, std::uin
     }
     if (!needsMore(noise, acc.n, acc.radianceVaries(), acc.coverageVaries(), acc.hits > 0)) break;
     const std::uint32_t next = nextCount(settings, acc, noise, neighbours);
-    while (acc.decoupled() && acc.coverageN < next) extendCoverage(ctx, x, y, film.width, acc, rays);
+    while (acc.decoupled() && acc.coverageN < next)
+      extendCoverage(ctx, x, y, film.width, acc, rays);
     while (next > kMaxBlocks * acc.blockSize) acc.doubleBlocks();
     samplePixel(ctx, sampler, x, y, acc, next, rays);
     noise = acc.noise(settings.display, ctx.shownUnder);
@@ -1032,7 +1034,8 @@ const ProbeReflection* Renderer::probeTable(const RenderSettings& settings) cons
     // the camera and the probe stay.
     CameraModel camera(m_scene.camera, settings.width, settings.height);
     Vec3 wo = rotationY(m_environmentRotationDeg).transposed() * (-camera.forward());
-    m_probeTable = std::make_unique<ProbeReflection>(*m_environment, wo, *m_scene.material->wardLobes());
+    m_probeTable =
+        std::make_unique<ProbeReflection>(*m_environment, wo, *m_scene.material->wardLobes());
   }
   return m_probeTable.get();
 }
@@ -1113,7 +1116,8 @@ Film Renderer::renderFrame(int frameIndex, const RenderSettings& settings) const
     for (int l = 0; l < ctx.probe->lobeCount(); ++l) {
       ctx.probeBeauty[l] = lobes.beauty[std::size_t(l)] * lobes.k[std::size_t(l)];
       for (int q = 0; q < ctx.layerCount; ++q)
-        ctx.probeLayers[q][l] = lobes.layers[std::size_t(q)][std::size_t(l)] * lobes.k[std::size_t(l)];
+        ctx.probeLayers[q][l] =
+            lobes.layers[std::size_t(q)][std::size_t(l)] * lobes.k[std::size_t(l)];
     }
     APPARATUS_CHECK(ctx.layerCount == 0 || lobes.layers.size() == std::size_t(ctx.layerCount));
   }

@@ -34,7 +34,8 @@ void placeThumbnail(core::Image& sheet, const core::Image& src, int x0, int y0, 
 
 }  // namespace
 
-core::Image makeContactSheet(const std::vector<ContactSheetItem>& items, const ContactSheetOptions& o) {
+core::Image makeContactSheet(const std::vector<ContactSheetItem>& items,
+                             const ContactSheetOptions& o) {
   APPARATUS_CHECK(!items.empty());
   TextRenderer text(core::defaultFontFile());
   const int cell = o.cellSize, gap = std::max(4, cell / 20);
@@ -60,7 +61,8 @@ core::Image makeContactSheet(const std::vector<ContactSheetItem>& items, const C
     for (std::size_t i = 0; i < items.size(); ++i) {
       double c = items[i].coordinates.at(o.axes[0]);
       std::vector<double> key;
-      for (std::size_t a = 1; a < o.axes.size(); ++a) key.push_back(items[i].coordinates.at(o.axes[a]));
+      for (std::size_t a = 1; a < o.axes.size(); ++a)
+        key.push_back(items[i].coordinates.at(o.axes[a]));
       where[i] = {int(std::find(rows.begin(), rows.end(), key) - rows.begin()),
                   int(std::lower_bound(columns.begin(), columns.end(), c) - columns.begin())};
     }

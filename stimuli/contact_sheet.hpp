@@ -30,7 +30,8 @@ struct ContactSheetOptions {
 };
 
 // Returns a display-referred RGB image (write it with PngWriteOptions::encodeSrgb = false).
-core::Image makeContactSheet(const std::vector<ContactSheetItem>& items, const ContactSheetOptions& options);
+core::Image makeContactSheet(const std::vector<ContactSheetItem>& items,
+                             const ContactSheetOptions& options);
 
 // "0.1417", "0.8333", "20": up to four significant digits, no trailing zeros.
 std::string formatParameter(double value);

@@ -57,7 +57,8 @@ std::vector<int> assignShards(const std::vector<p::StimulusSpec>& specs, int cou
   std::map<std::string, Group> groups;
   for (std::size_t i = 0; i < specs.size(); ++i) {
     const p::StimulusParams& params = specs[i].stimulus;
-    const std::string key = params.source ? "source/" + specs[i].id : renderKey(params, keySettings);
+    const std::string key =
+        params.source ? "source/" + specs[i].id : renderKey(params, keySettings);
     Group& g = groups[key];
     if (g.members.empty()) {
       g.key = key;
@@ -100,9 +101,11 @@ SetExposure computeSetExposure(const p::Protocol& protocol, bool preview) {
   APPARATUS_CHECK(!specs.empty());
   const p::ToneMapSpec& tone = specs.front().stimulus.tonemap;
   if (tone.exposureMode == p::ExposureMode::Fixed)
-    return {tone.exposure, fmt::format("fixed by the protocol ({})", formatParameter(tone.exposure))};
+    return {tone.exposure,
+            fmt::format("fixed by the protocol ({})", formatParameter(tone.exposure))};
   for (const auto& s : specs)
-    if (s.stimulus.tonemap.exposureMode != tone.exposureMode || s.stimulus.tonemap.percentile != tone.percentile ||
+    if (s.stimulus.tonemap.exposureMode != tone.exposureMode ||
+        s.stimulus.tonemap.percentile != tone.percentile ||
         s.stimulus.tonemap.percentileTo != tone.percentileTo)
       throw core::Error("generate.tonemap",
                         "a set-percentile exposure needs the same tone mapping for every stimulus",
@@ -124,7 +127,8 @@ SetExposure computeSetExposure(const p::Protocol& protocol, bool preview) {
     }
     p::StimulusParams small = params;
     small.render.width = kSize;
-    small.render.height = kSize * std::max(1, params.render.height) / std::max(1, params.render.width);
+    small.render.height =
+        kSize * std::max(1, params.render.height) / std::max(1, params.render.width);
     small.render.height = std::max(8, small.render.height);
     small.render.minSpp = kSpp;
     small.render.maxSpp = kSpp;
@@ -145,13 +149,15 @@ SetExposure computeSetExposure(const p::Protocol& protocol, bool preview) {
   renderer::DisplayTransform t = makeDisplayTransform(tone, 1.0);
   double exposure = exposureFromPercentile(pointers, tone.percentile, tone.percentileTo, t.tone);
   (void)preview;
-  return {exposure, fmt::format("object luminance percentile {} mapped to {} over {} renders "
-                                "({}x{} px, {} spp, frame 0)",
-                                formatParameter(tone.percentile), formatParameter(tone.percentileTo),
-                                frames.size(), kSize, kSize, kSpp)};
+  return {exposure,
+          fmt::format("object luminance percentile {} mapped to {} over {} renders "
+                      "({}x{} px, {} spp, frame 0)",
+                      formatParameter(tone.percentile), formatParameter(tone.percentileTo),
+                      frames.size(), kSize, kSize, kSpp)};
 }
 
-json generationSettings(const p::Protocol& protocol, const GenerateOptions& options, const SetExposure& exposure) {
+json generationSettings(const p::Protocol& protocol, const GenerateOptions& options,
+                        const SetExposure& exposure) {
   json axes = json::array();
   for (const auto& v : protocol.stimuli.space.variables)
     if (!v.isText) axes.push_back(v.name);
@@ -165,7 +171,8 @@ json generationSettings(const p::Protocol& protocol, const GenerateOptions& opti
 
 // ---- writing one stimulus ------------------------------------------------------------------
 
-static ManifestFile fileEntry(const fs::path& dir, const std::string& relative, const std::string& role, int frame) {
+static ManifestFile fileEntry(const fs::path& dir, const std::string& relative,
+                              const std::string& role, int frame) {
   fs::path path = dir / relative;
   ManifestFile f;
   f.path = relative;
@@ -179,7 +186,8 @@ static ManifestFile fileEntry(const fs::path& dir, const std::string& relative, 
 // The stimulus's canonical parameters, plus the physical correlates of the material it shows.
 static json manifestParams(const p::StimulusSpec& spec) {
   json params = spec.params;
-  if (json correlates = correlatesJson(spec.stimulus); !correlates.is_null()) params["correlates"] = correlates;
+  if (json correlates = correlatesJson(spec.stimulus); !correlates.is_null())
+    params["correlates"] = correlates;
   return params;
 }
 
@@ -196,8 +204,9 @@ static void tagImage(core::Image& image, const p::StimulusSpec& spec, int frame)
 // manifest lists them in frame order whichever finishes first): encoding a frame's EXR and PNGs
 // and hashing them costs about a seventh of its render's time, which one core alone added to
 // the set's wall time while the other idled.
-static ManifestStimulus writeStimulus(const fs::path& dir, const p::StimulusSpec& spec, const BaseFrames& base,
-                                      double exposure, std::uint64_t protocolSeed, int threads) {
+static ManifestStimulus writeStimulus(const fs::path& dir, const p::StimulusSpec& spec,
+                                      const BaseFrames& base, double exposure,
+                                      std::uint64_t protocolSeed, int threads) {
   const fs::path stimulusDir = dir / spec.id;
   core::createDirectories(stimulusDir);
   ManifestStimulus entry;
@@ -225,7 +234,8 @@ static ManifestStimulus writeStimulus(const fs::path& dir, const p::StimulusSpec
   for (std::size_t i = 0; i < base.frameCount(); ++i) framesOf[base.imageOf[i]].push_back(i);
   auto writeImage = [&](std::size_t image) {
     if (framesOf[image].empty()) return;
-    core::Image linear = applyManipulations(base.images[image], spec.stimulus.manipulations, protocolSeed);
+    core::Image linear =
+        applyManipulations(base.images[image], spec.stimulus.manipulations, protocolSeed);
     core::Image shown;
     fs::path firstExr;
     for (std::size_t i : framesOf[image]) {
@@ -248,15 +258,18 @@ static ManifestStimulus writeStimulus(const fs::path& dir, const p::StimulusSpec
       std::copy(alpha.begin(), alpha.end(), maskImage.channel("Y").begin());
       std::string alphaName = fmt::format("{}/mask-{:03}.png", spec.id, frame);
       core::writePng(dir / alphaName, maskImage, mask);
-      files[i] = {fileEntry(dir, stem + ".exr", "exr", frame), fileEntry(dir, stem + ".png", "png", frame),
+      files[i] = {fileEntry(dir, stem + ".exr", "exr", frame),
+                  fileEntry(dir, stem + ".png", "png", frame),
                   fileEntry(dir, alphaName, "mask", frame)};
     }
   };
   tbb::task_arena arena(std::max(1, threads));
   arena.execute([&] {
-    tbb::parallel_for(std::size_t(0), framesOf.size(), [&](std::size_t image) { writeImage(image); });
+    tbb::parallel_for(std::size_t(0), framesOf.size(),
+                      [&](std::size_t image) { writeImage(image); });
   });
-  for (const auto& frameFiles : files) entry.files.insert(entry.files.end(), frameFiles.begin(), frameFiles.end());
+  for (const auto& frameFiles : files)
+    entry.files.insert(entry.files.end(), frameFiles.begin(), frameFiles.end());
   return entry;
 }
 
@@ -299,7 +312,8 @@ fs::path writeContactSheet(const fs::path& dir, const Manifest& manifest) {
   }
   if (items.empty()) return {};
   ContactSheetOptions options;
-  for (const auto& axis : manifest.settings.value("axes", json::array())) options.axes.push_back(axis.get<std::string>());
+  for (const auto& axis : manifest.settings.value("axes", json::array()))
+    options.axes.push_back(axis.get<std::string>());
   // A grid needs every stimulus to have every axis.
   for (const auto& it : items)
     for (const auto& axis : options.axes)
@@ -317,10 +331,12 @@ fs::path writeContactSheet(const fs::path& dir, const Manifest& manifest) {
 
 GenerateReport generateSet(const p::Protocol& protocol, const GenerateOptions& options) {
   auto start = std::chrono::steady_clock::now();
-  if (options.shard.count < 1 || options.shard.index < 1 || options.shard.index > options.shard.count)
-    throw core::Error("generate.shard", fmt::format("shard {}/{} does not exist", options.shard.index,
-                                                    options.shard.count),
-                      {}, "use --shard I/N with 1 <= I <= N");
+  if (options.shard.count < 1 || options.shard.index < 1 ||
+      options.shard.index > options.shard.count)
+    throw core::Error(
+        "generate.shard",
+        fmt::format("shard {}/{} does not exist", options.shard.index, options.shard.count), {},
+        "use --shard I/N with 1 <= I <= N");
   core::createDirectories(options.outDir);
   const fs::path manifestPath = options.outDir / "manifest.json";
   // A run killed while it wrote the manifest or the contact sheet left a temporary here.
@@ -348,8 +364,10 @@ GenerateReport generateSet(const p::Protocol& protocol, const GenerateOptions& o
   // The set's exposure depends on every stimulus of the protocol; an unchanged protocol made by
   // the same software has the exposure its manifest records, with no need to look again.
   SetExposure exposure;
-  if (haveOld && old.protocolHash == protocol.hash && old.settings.value("preview", !options.preview) == options.preview &&
-      old.settings.value("software", "") == core::versionNumber() && old.settings.contains("exposure")) {
+  if (haveOld && old.protocolHash == protocol.hash &&
+      old.settings.value("preview", !options.preview) == options.preview &&
+      old.settings.value("software", "") == core::versionNumber() &&
+      old.settings.contains("exposure")) {
     exposure = {old.settings["exposure"].get<double>(), old.settings.value("exposure_source", "")};
   } else {
     exposure = computeSetExposure(protocol, options.preview);
@@ -386,7 +404,9 @@ GenerateReport generateSet(const p::Protocol& protocol, const GenerateOptions& o
       removeTemporaries(options.outDir / s->id);
     }
   }
-  auto byIndex = [](const ManifestStimulus& a, const ManifestStimulus& b) { return a.index < b.index; };
+  auto byIndex = [](const ManifestStimulus& a, const ManifestStimulus& b) {
+    return a.index < b.index;
+  };
   writeManifest(manifestPath, manifest);
 
   // Stimuli sharing a base render are made together, from one render.
@@ -405,10 +425,12 @@ GenerateReport generateSet(const p::Protocol& protocol, const GenerateOptions& o
   }
 
   const int jobs = std::max(1, std::min<int>(options.jobs, int(groupOrder.size())));
-  const int cores = options.threads > 0 ? options.threads : int(std::max(1u, std::thread::hardware_concurrency()));
+  const int cores = options.threads > 0 ? options.threads
+                                        : int(std::max(1u, std::thread::hardware_concurrency()));
   synthesis.threads = std::max(1, cores / jobs);
 
-  core::Progress progress(fmt::format("generate {}", protocol.name), std::int64_t(todo.size()), "stimuli");
+  core::Progress progress(fmt::format("generate {}", protocol.name), std::int64_t(todo.size()),
+                          "stimuli");
   std::mutex mutex;
   std::atomic<std::size_t> next{0};
   std::exception_ptr failure;
@@ -426,11 +448,12 @@ GenerateReport generateSet(const p::Protocol& protocol, const GenerateOptions& o
         BaseFrames base = makeBase(members.front()->stimulus, synthesis);
         for (const auto* spec : members) {
           auto t0 = std::chrono::steady_clock::now();
-          ManifestStimulus entry =
-              writeStimulus(options.outDir, *spec, base, exposure.exposure, protocol.seed, synthesis.threads);
+          ManifestStimulus entry = writeStimulus(options.outDir, *spec, base, exposure.exposure,
+                                                 protocol.seed, synthesis.threads);
           // The render's time is counted once, by the first stimulus made from it.
           if (spec != members.front()) entry.stats.seconds = 0;
-          entry.stats.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+          entry.stats.seconds +=
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
           std::lock_guard lock(mutex);
           manifest.stimuli.push_back(std::move(entry));
           std::stable_sort(manifest.stimuli.begin(), manifest.stimuli.end(), byIndex);
@@ -481,30 +504,37 @@ MergeReport mergeSets(const fs::path& outDir, const std::vector<fs::path>& shard
       merged.settings = m.settings;
       first = false;
     } else if (m.protocolHash != merged.protocolHash) {
-      throw core::Error("merge.mismatch", fmt::format("shard is from another protocol (hash {}, the first "
-                                                      "shard's is {})", m.protocolHash.substr(0, 12),
-                                                      merged.protocolHash.substr(0, 12)),
-                        core::FileLoc{path.string()}, "merge only shards of one protocol");
+      throw core::Error(
+          "merge.mismatch",
+          fmt::format("shard is from another protocol (hash {}, the first shard's is {})",
+                      m.protocolHash.substr(0, 12), merged.protocolHash.substr(0, 12)),
+          core::FileLoc{path.string()}, "merge only shards of one protocol");
     } else if (m.settings != merged.settings) {
-      throw core::Error("merge.mismatch", "shard was generated with other settings (preview, exposure "
-                                          "or software version differ)",
-                        core::FileLoc{path.string()}, "regenerate the shards with the same options");
+      throw core::Error("merge.mismatch",
+                        "shard was generated with other settings (preview, exposure "
+                        "or software version differ)",
+                        core::FileLoc{path.string()},
+                        "regenerate the shards with the same options");
     }
     auto problems = verifyFiles(dir, m);
     if (!problems.empty())
-      throw core::Error("merge.corrupt", fmt::format("{}: {} ({} problems in this shard)", problems[0].path,
-                                                     problems[0].problem, problems.size()),
-                        core::FileLoc{path.string()}, "regenerate the shard, or check it with apparatus verify");
+      throw core::Error("merge.corrupt",
+                        fmt::format("{}: {} ({} problems in this shard)", problems[0].path,
+                                    problems[0].problem, problems.size()),
+                        core::FileLoc{path.string()},
+                        "regenerate the shard, or check it with apparatus verify");
     for (auto& s : m.stimuli) {
       if (auto it = from.find(s.id); it != from.end()) {
         const ManifestStimulus* other = nullptr;
         for (const auto& [e, d] : entries)
           if (e.id == s.id) other = &e;
         bool same = other && other->files.size() == s.files.size();
-        for (std::size_t i = 0; same && i < s.files.size(); ++i) same = other->files[i].sha256 == s.files[i].sha256;
+        for (std::size_t i = 0; same && i < s.files.size(); ++i)
+          same = other->files[i].sha256 == s.files[i].sha256;
         if (!same)
-          throw core::Error("merge.conflict", fmt::format("stimulus {} is in {} and {} with different files", s.id,
-                                                          it->second.string(), dir.string()),
+          throw core::Error("merge.conflict",
+                            fmt::format("stimulus {} is in {} and {} with different files", s.id,
+                                        it->second.string(), dir.string()),
                             core::FileLoc{path.string()});
         continue;
       }
@@ -520,14 +550,16 @@ MergeReport mergeSets(const fs::path& outDir, const std::vector<fs::path>& shard
       for (const auto& f : s.files) {
         core::writeFileAtomic(outDir / f.path, core::readFile(dir / f.path, std::size_t(1) << 32));
         if (core::sha256FileHex(outDir / f.path) != f.sha256)
-          throw core::Error("merge.copy", "copied file does not match its hash", core::FileLoc{(outDir / f.path).string()});
+          throw core::Error("merge.copy", "copied file does not match its hash",
+                            core::FileLoc{(outDir / f.path).string()});
         ++report.files;
       }
     }
     merged.stimuli.push_back(s);
   }
-  std::stable_sort(merged.stimuli.begin(), merged.stimuli.end(),
-                   [](const ManifestStimulus& a, const ManifestStimulus& b) { return a.index < b.index; });
+  std::stable_sort(
+      merged.stimuli.begin(), merged.stimuli.end(),
+      [](const ManifestStimulus& a, const ManifestStimulus& b) { return a.index < b.index; });
   merged.createdUtc = utcNow();
   writeManifest(outDir / "manifest.json", merged);
   writeContactSheet(outDir, merged);

@@ -77,8 +77,8 @@ struct SetExposure {
 SetExposure computeSetExposure(const protocols::Protocol& protocol, bool preview);
 
 // The generation settings recorded in a manifest; a stimulus is reused only when they match.
-nlohmann::json generationSettings(const protocols::Protocol& protocol, const GenerateOptions& options,
-                                  const SetExposure& exposure);
+nlohmann::json generationSettings(const protocols::Protocol& protocol,
+                                  const GenerateOptions& options, const SetExposure& exposure);
 
 // Writes DIR/contact-sheet.png from the manifest's frame-0 PNGs.
 // The axes are the manifest's settings["axes"] (the protocol's numeric space variables).
@@ -92,6 +92,7 @@ struct MergeReport {
   int files = 0;
   double seconds = 0;
 };
-MergeReport mergeSets(const std::filesystem::path& outDir, const std::vector<std::filesystem::path>& shardDirs);
+MergeReport mergeSets(const std::filesystem::path& outDir,
+                      const std::vector<std::filesystem::path>& shardDirs);
 
 }  // namespace apparatus::stimuli

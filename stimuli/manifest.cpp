@@ -16,8 +16,9 @@ std::vector<const ManifestFile*> ManifestStimulus::filesWithRole(const std::stri
   std::vector<const ManifestFile*> out;
   for (const auto& f : files)
     if (f.role == role) out.push_back(&f);
-  std::stable_sort(out.begin(), out.end(),
-                   [](const ManifestFile* a, const ManifestFile* b) { return a->frame < b->frame; });
+  std::stable_sort(out.begin(), out.end(), [](const ManifestFile* a, const ManifestFile* b) {
+    return a->frame < b->frame;
+  });
   return out;
 }
 
@@ -36,12 +37,19 @@ json toJson(const Manifest& m, bool includeTiming) {
     for (const auto& f : s.files)
       files.push_back({{"path", f.path}, {"role", f.role}, {"frame", f.frame},
                        {"sha256", f.sha256}, {"bytes", f.bytes}});
-    json stats = {{"mean_spp", s.stats.meanSpp}, {"max_spp", s.stats.maxSpp}, {"noise", s.stats.noise}};
+    json stats = {
+        {"mean_spp", s.stats.meanSpp}, {"max_spp", s.stats.maxSpp}, {"noise", s.stats.noise}};
     if (includeTiming) stats["seconds"] = s.stats.seconds;
     // Seeds are written as strings: JSON readers in other languages lose bits above 2^53.
-    stimuli.push_back({{"id", s.id}, {"index", s.index}, {"seed", std::to_string(s.seed)}, {"space", s.space},
-                       {"params", s.params}, {"frames", s.frames}, {"fps", s.fps},
-                       {"files", files}, {"stats", stats}});
+    stimuli.push_back({{"id", s.id},
+                       {"index", s.index},
+                       {"seed", std::to_string(s.seed)},
+                       {"space", s.space},
+                       {"params", s.params},
+                       {"frames", s.frames},
+                       {"fps", s.fps},
+                       {"files", files},
+                       {"stats", stats}});
   }
   json out = {{"format_version", m.formatVersion}, {"protocol_name", m.protocolName},
               {"protocol_hash", m.protocolHash},   {"software_version", m.softwareVersion},
@@ -55,10 +63,11 @@ Manifest manifestFromJson(const json& j, const std::string& file) {
     Manifest m;
     m.formatVersion = j.at("format_version").get<int>();
     if (m.formatVersion > Manifest::kFormatVersion)
-      throw core::Error("manifest.newer-format",
-                        fmt::format("manifest format {} is newer than this apparatus understands ({})",
-                                    m.formatVersion, Manifest::kFormatVersion),
-                        core::FileLoc{file}, "use a newer apparatus to read this stimulus set");
+      throw core::Error(
+          "manifest.newer-format",
+          fmt::format("manifest format {} is newer than this apparatus understands ({})",
+                      m.formatVersion, Manifest::kFormatVersion),
+          core::FileLoc{file}, "use a newer apparatus to read this stimulus set");
     m.protocolName = j.at("protocol_name").get<std::string>();
     m.protocolHash = j.at("protocol_hash").get<std::string>();
     m.softwareVersion = j.at("software_version").get<std::string>();
@@ -97,7 +106,8 @@ Manifest readManifest(const fs::path& file) {
   std::string text = core::readFile(file, std::size_t(256) << 20);
   json j = json::parse(text, nullptr, false);
   if (j.is_discarded())
-    throw core::Error("manifest.malformed", "manifest is not valid JSON", core::FileLoc{file.string()},
+    throw core::Error("manifest.malformed", "manifest is not valid JSON",
+                      core::FileLoc{file.string()},
                       "regenerate the stimulus set with `apparatus generate`");
   return manifestFromJson(j, file.string());
 }
@@ -117,7 +127,8 @@ std::vector<VerifyProblem> verifyStimulus(const fs::path& dir, const ManifestSti
       continue;
     }
     if (size != f.bytes) {
-      problems.push_back({s.id, f.path, fmt::format("size differs ({} bytes, manifest says {})", size, f.bytes)});
+      problems.push_back(
+          {s.id, f.path, fmt::format("size differs ({} bytes, manifest says {})", size, f.bytes)});
       continue;
     }
     if (core::sha256FileHex(path) != f.sha256) problems.push_back({s.id, f.path, "hash differs"});

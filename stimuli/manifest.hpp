@@ -81,6 +81,7 @@ struct VerifyProblem {
 // Re-hashes every file of the set folder `dir` against the manifest.
 std::vector<VerifyProblem> verifyFiles(const std::filesystem::path& dir, const Manifest& manifest);
 // Same for one stimulus.
-std::vector<VerifyProblem> verifyStimulus(const std::filesystem::path& dir, const ManifestStimulus& stimulus);
+std::vector<VerifyProblem> verifyStimulus(const std::filesystem::path& dir,
+                                          const ManifestStimulus& stimulus);
 
 }  // namespace apparatus::stimuli

@@ -14,7 +14,8 @@
 namespace apparatus::stimuli {
 namespace p = apparatus::protocols;
 
-std::shared_ptr<const materials::Bsdf> makeMaterial(const p::MaterialSpec& spec, const core::FileLoc& where) {
+std::shared_ptr<const materials::Bsdf> makeMaterial(const p::MaterialSpec& spec,
+                                                    const core::FileLoc& where) {
   try {
     switch (spec.model) {
       case p::MaterialModel::HazyGloss: {
@@ -91,7 +92,7 @@ renderer::Scene makeScene(const p::StimulusParams& params) {
     renderer::ProceduralLight env;
     env.preset = light.preset == p::ProceduralPreset::Studio ? renderer::EnvironmentPreset::Studio
                  : light.preset == p::ProceduralPreset::Sky  ? renderer::EnvironmentPreset::Sky
-                                                              : renderer::EnvironmentPreset::Uniform;
+                                                             : renderer::EnvironmentPreset::Uniform;
     env.rotationDeg = light.rotateDeg;
     env.intensity = light.intensity;
     scene.lighting = env;
@@ -100,8 +101,9 @@ renderer::Scene makeScene(const p::StimulusParams& params) {
   // The object's bounding sphere has radius 1; `fill` is the fraction of the frame's smaller
   // side it spans, so the view's half-height at the object is 1 / fill.
   const p::CameraSpec& cam = params.camera;
-  scene.camera.projection = cam.kind == p::CameraKind::Orthographic ? renderer::Projection::Orthographic
-                                                                    : renderer::Projection::Perspective;
+  scene.camera.projection = cam.kind == p::CameraKind::Orthographic
+                                ? renderer::Projection::Orthographic
+                                : renderer::Projection::Perspective;
   scene.camera.fovDeg = cam.fovDeg;
   scene.camera.framing = 1.0 / cam.fill;
   scene.camera.elevationDeg = cam.elevationDeg;
@@ -140,7 +142,8 @@ renderer::RenderSettings makeRenderSettings(const p::RenderSpec& render,
   s.minSpp = render.minSpp;
   s.maxSpp = render.maxSpp;
   s.maxDepth = render.maxDepth;
-  s.filter = render.filter == p::PixelFilter::Box ? renderer::PixelFilter::Box : renderer::PixelFilter::Tent;
+  s.filter = render.filter == p::PixelFilter::Box ? renderer::PixelFilter::Box
+                                                  : renderer::PixelFilter::Tent;
   s.probeTable = render.probeTable == p::ProbeTableUse::On    ? renderer::ProbeTable::On
                  : render.probeTable == p::ProbeTableUse::Off ? renderer::ProbeTable::Off
                                                               : renderer::ProbeTable::Auto;

@@ -22,7 +22,8 @@ std::shared_ptr<const materials::Bsdf> makeMaterial(const protocols::MaterialSpe
 renderer::Scene makeScene(const protocols::StimulusParams& params);
 
 // The display transform a stimulus set is tone mapped with (exposure resolved for the set).
-renderer::DisplayTransform makeDisplayTransform(const protocols::ToneMapSpec& tonemap, double exposure);
+renderer::DisplayTransform makeDisplayTransform(const protocols::ToneMapSpec& tonemap,
+                                                double exposure);
 
 // Render settings; `preview` divides each side by 4 (at least 32 pixels), caps samples at 64
 // and relaxes the noise target to 2 code values.

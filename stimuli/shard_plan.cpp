@@ -109,9 +109,9 @@ double processCpuSeconds() {
 // Builds one stimulus's scene and does the set-up its full-size frames need, then renders its
 // frame 0 with the sampling settings of the real run (noise target, min and max spp, preview
 // caps) on one core, at its own size up to kProbeWidth wide and the sample budgets above (a
-// frame scaled down only gains silhouette: the estimate errs long). Times the three in core-seconds and notes
-// how much of the spp budget adaptive sampling used. The probe tables are built, never read
-// from this machine's disk cache, since the cluster's may be cold (they are still stored).
+// frame scaled down only gains silhouette: the estimate errs long). Times the three in core-seconds
+// and notes how much of the spp budget adaptive sampling used. The probe tables are built, never
+// read from this machine's disk cache, since the cluster's may be cold (they are still stored).
 Probe probeRender(const p::StimulusParams& params, std::uint64_t seed, bool preview,
                   double exposure) {
   const double c0 = processCpuSeconds();
@@ -125,13 +125,15 @@ Probe probeRender(const p::StimulusParams& params, std::uint64_t seed, bool prev
     renderer.prepareFor(rs);
   }
   // The probe frame must trace the way full-size frames do, whatever its size.
-  rs.probeTable = renderer.usesProbeTable(rs) ? renderer::ProbeTable::On : renderer::ProbeTable::Off;
+  rs.probeTable =
+      renderer.usesProbeTable(rs) ? renderer::ProbeTable::On : renderer::ProbeTable::Off;
   const double c2 = processCpuSeconds();
   const double aspect = double(rs.height) / double(rs.width);
   const bool fixedCount = rs.noiseTarget <= 0 || rs.minSpp >= rs.maxSpp;
   const double budget = fixedCount ? kFixedProbeSamples : kAdaptiveProbeBudget;
   const int affordable = int(std::sqrt(budget / (double(std::max(1, rs.maxSpp)) * aspect)));
-  const int width = std::min(rs.width, std::max(kNarrowestProbe, std::min(kProbeWidth, affordable)));
+  const int width =
+      std::min(rs.width, std::max(kNarrowestProbe, std::min(kProbeWidth, affordable)));
   if (width < rs.width) {
     rs.height = std::max(8, int(std::lround(double(width) * aspect)));
     rs.width = width;

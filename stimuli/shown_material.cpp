@@ -6,7 +6,8 @@
 namespace apparatus::stimuli {
 namespace p = apparatus::protocols;
 
-materials::HazyGlossParams hazyGlossParams(const p::HazyGlossSpec& spec, materials::WardVariant variant) {
+materials::HazyGlossParams hazyGlossParams(const p::HazyGlossSpec& spec,
+                                           materials::WardVariant variant) {
   materials::HazyGlossParams m;
   m.alphaN = spec.alphaN;
   m.alphaW = spec.alphaW;
@@ -17,7 +18,8 @@ materials::HazyGlossParams hazyGlossParams(const p::HazyGlossSpec& spec, materia
   return m;
 }
 
-std::optional<ShownHazyGloss> shownHazyGloss(const p::StimulusParams& stimulus, materials::WardVariant variant) {
+std::optional<ShownHazyGloss> shownHazyGloss(const p::StimulusParams& stimulus,
+                                             materials::WardVariant variant) {
   if (stimulus.source) return std::nullopt;
   ShownHazyGloss shown;
   if (stimulus.material.model == p::MaterialModel::HazyGloss) {
@@ -43,8 +45,12 @@ nlohmann::json correlatesJson(const p::StimulusParams& stimulus) {
   if (!shown) return nullptr;
   materials::HazyGlossCorrelates c = correlatesOf(*shown);
   auto n = [](double v) { return p::normaliseNumber(v); };
-  return {{"halo_energy", n(c.haloEnergy)}, {"alpha_c", n(c.alphaC)},      {"k_c", n(c.kC)},
-          {"excess_kurtosis", n(c.excessKurtosis)}, {"hunter_2", n(c.hunter2)}, {"hunter_5", n(c.hunter5)},
+  return {{"halo_energy", n(c.haloEnergy)},
+          {"alpha_c", n(c.alphaC)},
+          {"k_c", n(c.kC)},
+          {"excess_kurtosis", n(c.excessKurtosis)},
+          {"hunter_2", n(c.hunter2)},
+          {"hunter_5", n(c.hunter5)},
           {"hunter_20", n(c.hunter20)}};
 }
 

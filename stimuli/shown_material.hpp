@@ -16,15 +16,17 @@
 
 namespace apparatus::stimuli {
 
-materials::HazyGlossParams hazyGlossParams(const protocols::HazyGlossSpec& spec,
-                                           materials::WardVariant variant = materials::WardVariant::Original);
+materials::HazyGlossParams hazyGlossParams(
+    const protocols::HazyGlossSpec& spec,
+    materials::WardVariant variant = materials::WardVariant::Original);
 
 struct ShownHazyGloss {
   materials::HazyGlossParams params;
   double haloGain = 1;  // 1: the hazy-gloss material itself
 };
-std::optional<ShownHazyGloss> shownHazyGloss(const protocols::StimulusParams& stimulus,
-                                             materials::WardVariant variant = materials::WardVariant::Original);
+std::optional<ShownHazyGloss> shownHazyGloss(
+    const protocols::StimulusParams& stimulus,
+    materials::WardVariant variant = materials::WardVariant::Original);
 
 materials::HazyGlossCorrelates correlatesOf(const ShownHazyGloss& shown);
 

@@ -37,9 +37,9 @@ BaseFrames renderBase(const p::StimulusParams& params, const SynthesisSettings& 
   renderer::Scene scene = makeScene(params);
   renderer::DisplayTransform display = makeDisplayTransform(params.tonemap, settings.exposure);
   const std::string key = renderKey(params, settings);
-  renderer::RenderSettings rs =
-      makeRenderSettings(params.render, display, core::deriveSeed(settings.protocolSeed, "render/" + key),
-                         settings.preview);
+  renderer::RenderSettings rs = makeRenderSettings(
+      params.render, display, core::deriveSeed(settings.protocolSeed, "render/" + key),
+      settings.preview);
   rs.threads = settings.threads;
   renderer::Renderer renderer(scene);
 
@@ -60,7 +60,8 @@ BaseFrames renderBase(const p::StimulusParams& params, const SynthesisSettings& 
       continue;
     }
     if (!settings.progressLabel.empty())
-      rs.progressLabel = fmt::format("{} frame {}/{}", settings.progressLabel, i + 1, base.frameIndices.size());
+      rs.progressLabel =
+          fmt::format("{} frame {}/{}", settings.progressLabel, i + 1, base.frameIndices.size());
     renderer::Film film = renderer.renderFrame(base.frameIndices[i], rs);
     sppSum += film.stats.sppMean;
     imageSpp.push_back(film.stats.sppMean);
@@ -71,7 +72,8 @@ BaseFrames renderBase(const p::StimulusParams& params, const SynthesisSettings& 
     base.images.push_back(film.toImage());
   }
   base.stats.meanSpp = base.frameIndices.empty() ? 0 : sppSum / base.frameIndices.size();
-  base.stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  base.stats.seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return base;
 }
 
@@ -104,9 +106,9 @@ BaseFrames loadSource(const p::SourceSpec& source) {
     }
     if (mask.width() != image.width() || mask.height() != image.height())
       throw core::Error("source.mask-size",
-                        fmt::format("mask {} is {} x {} but image {} is {} x {}", source.mask.written,
-                                    mask.width(), mask.height(), source.image.written, image.width(),
-                                    image.height()),
+                        fmt::format("mask {} is {} x {} but image {} is {} x {}",
+                                    source.mask.written, mask.width(), mask.height(),
+                                    source.image.written, image.width(), image.height()),
                         source.mask.loc, "the mask must have the image's size");
     const char* from = mask.hasChannel("Y") ? "Y" : mask.hasChannel("A") ? "A" : "R";
     auto m = mask.channel(from);
@@ -213,12 +215,14 @@ static core::Image applySurfaceFlow(const core::Image& current, const p::Surface
                                     std::uint64_t protocolSeed) {
   const int w = current.width(), h = current.height();
   const bool depth = spec.op == p::SurfaceFlowOperator::FirstOrder;
-  for (const char* c : depth ? std::vector<const char*>{"Z", "A"} : std::vector<const char*>{"N.x", "N.y", "N.z", "A"})
+  for (const char* c : depth ? std::vector<const char*>{"Z", "A"}
+                             : std::vector<const char*>{"N.x", "N.y", "N.z", "A"})
     if (!current.hasChannel(c))
-      throw core::Error("surface-flow.missing-buffer",
-                        fmt::format("surface-flow ({}) needs the render's '{}' channel, which this image lacks",
-                                    p::toString(spec.op), c),
-                        {}, "surface flows apply to renders, not to external source images");
+      throw core::Error(
+          "surface-flow.missing-buffer",
+          fmt::format("surface-flow ({}) needs the render's '{}' channel, which this image lacks",
+                      p::toString(spec.op), c),
+          {}, "surface flows apply to renders, not to external source images");
   core::Image pattern;
   if (spec.pattern == p::SurfaceFlowPattern::File) {
     try {
@@ -230,16 +234,19 @@ static core::Image applySurfaceFlow(const core::Image& current, const p::Surface
     if (!pattern.hasChannel("R") && pattern.hasChannel("Y")) {
       for (const char* c : {"R", "G", "B"}) {
         int i = pattern.addChannel(c);
-        std::copy(pattern.channel("Y").begin(), pattern.channel("Y").end(), pattern.channel(i).begin());
+        std::copy(pattern.channel("Y").begin(), pattern.channel("Y").end(),
+                  pattern.channel(i).begin());
       }
     }
     if (!pattern.hasChannel("R") || !pattern.hasChannel("G") || !pattern.hasChannel("B"))
-      throw core::Error("surface-flow.pattern-channels",
-                        fmt::format("{} has neither R, G, B nor Y channels", spec.patternFile.written),
-                        spec.patternFile.loc, "use an RGB or grey-scale PNG or EXR");
+      throw core::Error(
+          "surface-flow.pattern-channels",
+          fmt::format("{} has neither R, G, B nor Y channels", spec.patternFile.written),
+          spec.patternFile.loc, "use an RGB or grey-scale PNG or EXR");
     pattern = pattern.selectChannels({"R", "G", "B"});
   } else {
-    pattern = surfaceFlowNoise(w, h, spec.patternScale, core::deriveSeed(protocolSeed, "surface-flow/pattern"));
+    pattern = surfaceFlowNoise(w, h, spec.patternScale,
+                               core::deriveSeed(protocolSeed, "surface-flow/pattern"));
   }
   // The pattern's mean is brought to the object's mean luminance, so it sits in the render's
   // radiance range whatever the exposure.
@@ -275,11 +282,13 @@ static core::Image applySurfaceFlow(const core::Image& current, const p::Surface
     }
   }
   out.attributes()["apparatus.surface_flow"] =
-      fmt::format("{} gamma={} alpha={} beta={} mix={}", p::toString(spec.op), spec.gamma, spec.alpha, spec.beta, spec.mix);
+      fmt::format("{} gamma={} alpha={} beta={} mix={}", p::toString(spec.op), spec.gamma,
+                  spec.alpha, spec.beta, spec.mix);
   return out;
 }
 
-core::Image applyManipulations(const core::Image& frame, const std::vector<p::ManipulationSpec>& manipulations,
+core::Image applyManipulations(const core::Image& frame,
+                               const std::vector<p::ManipulationSpec>& manipulations,
                                std::uint64_t protocolSeed) {
   core::Image current = frame;
   for (const auto& m : manipulations) {
@@ -329,7 +338,8 @@ core::Image toneMap(const core::Image& linear, const renderer::DisplayTransform&
     }
   }
   auto dstA = out.channel("A");
-  for (std::size_t i = 0; i < dstA.size(); ++i) dstA[i] = hasAlpha ? std::clamp(alpha[i], 0.0f, 1.0f) : 1.0f;
+  for (std::size_t i = 0; i < dstA.size(); ++i)
+    dstA[i] = hasAlpha ? std::clamp(alpha[i], 0.0f, 1.0f) : 1.0f;
   return out;
 }
 
@@ -346,7 +356,8 @@ double exposureFromPercentile(const std::vector<const core::Image*>& frames, dou
     }
   }
   if (values.empty()) return 1.0;
-  std::size_t k = std::min(values.size() - 1, std::size_t(std::floor(percentile / 100.0 * (values.size() - 1))));
+  std::size_t k = std::min(values.size() - 1,
+                           std::size_t(std::floor(percentile / 100.0 * (values.size() - 1))));
   std::nth_element(values.begin(), values.begin() + k, values.end());
   double level = values[k];
   if (!(level > 0)) return 1.0;
@@ -354,7 +365,8 @@ double exposureFromPercentile(const std::vector<const core::Image*>& frames, dou
   double x = to;
   if (tone == renderer::ToneOperator::Reinhard) x = to / (1 - std::min(to, 0.999));
   else if (tone == renderer::ToneOperator::Filmic) {
-    renderer::DisplayTransform t{1.0, renderer::ToneOperator::Filmic, renderer::TransferCurve::Linear};
+    renderer::DisplayTransform t{1.0, renderer::ToneOperator::Filmic,
+                                 renderer::TransferCurve::Linear};
     double lo = 0, hi = 64;
     for (int i = 0; i < 100; ++i) {
       double mid = 0.5 * (lo + hi);

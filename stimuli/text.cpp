@@ -16,7 +16,8 @@ struct TextRenderer::Font {
   stbtt_fontinfo info{};
 };
 
-TextRenderer::TextRenderer(const std::filesystem::path& fontFile) : m_font(std::make_unique<Font>()) {
+TextRenderer::TextRenderer(const std::filesystem::path& fontFile)
+    : m_font(std::make_unique<Font>()) {
   m_font->bytes = core::readFile(fontFile, std::size_t(64) << 20);
   const auto* data = reinterpret_cast<const unsigned char*>(m_font->bytes.data());
   int offset = stbtt_GetFontOffsetForIndex(data, 0);
@@ -56,7 +57,8 @@ int TextRenderer::measure(const std::string& text, double pixelHeight) const {
     int advance, lsb;
     stbtt_GetCodepointHMetrics(&m_font->info, cps[i], &advance, &lsb);
     width += advance * scale;
-    if (i + 1 < cps.size()) width += scale * stbtt_GetCodepointKernAdvance(&m_font->info, cps[i], cps[i + 1]);
+    if (i + 1 < cps.size())
+      width += scale * stbtt_GetCodepointKernAdvance(&m_font->info, cps[i], cps[i + 1]);
   }
   return int(std::ceil(width));
 }
@@ -83,7 +85,8 @@ void TextRenderer::draw(core::Image& image, const std::string& text, int x, int 
     int w = x1 - x0, h = y1 - y0;
     if (w > 0 && h > 0) {
       bitmap.assign(std::size_t(w) * h, 0);
-      stbtt_MakeCodepointBitmapSubpixel(font, bitmap.data(), w, h, w, scale, scale, shift, 0, cps[i]);
+      stbtt_MakeCodepointBitmapSubpixel(font, bitmap.data(), w, h, w, scale, scale, shift, 0,
+                                        cps[i]);
       for (int by = 0; by < h; ++by) {
         int py = baseline + y0 + by;
         if (py < 0 || py >= image.height()) continue;

@@ -22,7 +22,8 @@ using namespace apparatus;
 namespace {
 
 [[noreturn]] void finding(const char* what, int channel, double value) {
-  std::fprintf(stderr, "fuzz_display_profile: %s (channel %d, value %.17g)\n", what, channel, value);
+  std::fprintf(stderr, "fuzz_display_profile: %s (channel %d, value %.17g)\n", what, channel,
+               value);
   std::abort();
 }
 
@@ -42,12 +43,14 @@ void checkProfile(const experiments::DisplayProfile& p) {
     }
     const auto table = p.inverseTable(ch, 256);
     for (std::size_t i = 0; i < table.size(); ++i) {
-      if (!(table[i] >= 0.0f && table[i] <= 1.0f)) finding("inverse table left [0, 1]", ch, double(i));
+      if (!(table[i] >= 0.0f && table[i] <= 1.0f))
+        finding("inverse table left [0, 1]", ch, double(i));
       if (i > 0 && table[i] < table[i - 1]) finding("inverse table decreased", ch, double(i));
     }
   }
   const double pixels = p.degreesToPixels(10);
-  if (!(pixels > 0 && std::isfinite(pixels))) finding("degreesToPixels(10) is not positive", 0, pixels);
+  if (!(pixels > 0 && std::isfinite(pixels)))
+    finding("degreesToPixels(10) is not positive", 0, pixels);
   (void)experiments::toJson(p);
 }
 
@@ -58,7 +61,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try {
     checkProfile(experiments::parseDisplayProfile(text, "fuzz-profile.yaml"));
   } catch (const core::Error& e) {
-    if (e.code().rfind("display-profile.", 0) != 0) finding("an error outside display-profile.*", 0, 0);
+    if (e.code().rfind("display-profile.", 0) != 0)
+      finding("an error outside display-profile.*", 0, 0);
   }
   return 0;
 }

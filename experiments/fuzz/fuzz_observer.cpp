@@ -46,11 +46,13 @@ void checkModel(const experiments::ObserverModel& model) {
     if (!(observer.noiseSd() >= 0 && std::isfinite(observer.noiseSd())))
       finding("the participant's noise SD is negative or not finite", observer.noiseSd());
     for (const auto& s : model.scales)
-      if (!std::isfinite(observer.bias(s.name))) finding("a scale bias is not finite", observer.bias(s.name));
+      if (!std::isfinite(observer.bias(s.name)))
+        finding("a scale bias is not finite", observer.bias(s.name));
     for (int trial = 0; trial < 4; ++trial) {
       if (!scales.empty()) {
         const auto ratings = observer.rate(scales, trial % 2 ? high : low, trial);
-        if (ratings.size() != scales.size()) finding("one rating per scale was not given", double(ratings.size()));
+        if (ratings.size() != scales.size())
+          finding("one rating per scale was not given", double(ratings.size()));
         for (double r : ratings)
           if (!(r >= 0 && r <= 1)) finding("a rating outside [0, 1]", r);
       }

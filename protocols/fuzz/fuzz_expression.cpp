@@ -36,7 +36,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
                error.message.find("nested signs") != std::string::npos;
   if (!again && limit) return 0;
   if (!again) {
-    std::fprintf(stderr, "canonical text does not parse: %s (%s)\n", canonical.c_str(), error.message.c_str());
+    std::fprintf(stderr, "canonical text does not parse: %s (%s)\n", canonical.c_str(),
+                 error.message.c_str());
     std::abort();
   }
   if (again->canonical() != canonical || again->names() != e->names()) std::abort();

@@ -28,7 +28,8 @@ const fs::path& fixtureFolder() {
   static const fs::path folder = [] {
     fs::path dir = fs::temp_directory_path() / "apparatus-fuzz-protocol";
     fs::create_directories(dir / "images");
-    for (const char* name : {"a.png", "b.png", "images/a.png", "images/b.png", "m.obj", "p.csv", "e.exr"})
+    for (const char* name :
+         {"a.png", "b.png", "images/a.png", "images/b.png", "m.obj", "p.csv", "e.exr"})
       std::ofstream(dir / name) << "x";
     return dir;
   }();
@@ -57,7 +58,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         if (!ids.insert(s.id).second) finding("two stimuli share an id");
         coords.push_back(s.space);
       }
-      if (p.experiment.task == protocols::TaskKind::TwoAfc) (void)protocols::formPairs(p.experiment, coords);
+      if (p.experiment.task == protocols::TaskKind::TwoAfc)
+        (void)protocols::formPairs(p.experiment, coords);
     }
   } catch (const protocols::ProtocolError& e) {
     if (e.diagnostics().empty()) finding("a ProtocolError without diagnostics");

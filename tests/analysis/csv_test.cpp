@@ -40,8 +40,9 @@ void requireSame(const TidyData& a, const TidyData& b) {
   for (std::size_t i = 0; i < a.ratings.size(); ++i) {
     const auto &x = a.ratings[i], &y = b.ratings[i];
     bool equal = x.participant == y.participant && x.session == y.session && x.trial == y.trial &&
-                 x.block == y.block && x.repetition == y.repetition && x.stimulusId == y.stimulusId &&
-                 x.scale == y.scale && same(x.rating, y.rating) && same(x.rtMs, y.rtMs) && x.practice == y.practice;
+                 x.block == y.block && x.repetition == y.repetition &&
+                 x.stimulusId == y.stimulusId && x.scale == y.scale && same(x.rating, y.rating) &&
+                 same(x.rtMs, y.rtMs) && x.practice == y.practice;
     if (!equal) FAIL("rating row " << i << " differs");
   }
   REQUIRE(a.choices.size() == b.choices.size());

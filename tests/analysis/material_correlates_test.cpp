@@ -33,16 +33,19 @@ double find(const std::vector<analysis::CorrelateValue>& v, const std::string& n
 
 }  // namespace
 
-TEST_CASE("material correlates come from the stimulus's flattened parameters", "[analysis][correlates]") {
+TEST_CASE("material correlates come from the stimulus's flattened parameters",
+          "[analysis][correlates]") {
   for (double aw : {0.0833, 0.2})
     for (double r : {1.0 / 6, 5.0 / 6}) {
       auto c = analysis::materialCorrelates(hazyGloss(aw, r));
       REQUIRE(c.size() == 9);
-      materials::HaloDecomposition h = materials::haloDecomposition(0.0396, aw, 0.95 * r, 0.95 * (1 - r));
+      materials::HaloDecomposition h =
+          materials::haloDecomposition(0.0396, aw, 0.95 * r, 0.95 * (1 - r));
       CHECK(find(c, "halo_energy") == Approx(h.haloEnergy).epsilon(1e-12));
       CHECK(find(c, "alpha_c") == Approx(h.alphaC).epsilon(1e-12));
       CHECK(find(c, "excess_kurtosis") ==
-            Approx(materials::slopeExcessKurtosis(0.0396, aw, 0.95 * r, 0.95 * (1 - r))).epsilon(1e-12));
+            Approx(materials::slopeExcessKurtosis(0.0396, aw, 0.95 * r, 0.95 * (1 - r)))
+                .epsilon(1e-12));
       // The faster quadrature of the slice summaries against the materials module's default.
       materials::HazyGlossParams p;
       p.alphaW = aw;
@@ -60,7 +63,8 @@ TEST_CASE("material correlates come from the stimulus's flattened parameters", "
   p.alphaW = 0.2;
   p.kN = p.kW = 0.475;
   auto e = analysis::materialCorrelates(edited, {false});
-  CHECK(find(e, "halo_energy") == Approx(materials::hazeEditCorrelates(p, 2.0).haloEnergy).epsilon(1e-12));
+  CHECK(find(e, "halo_energy") ==
+        Approx(materials::hazeEditCorrelates(p, 2.0).haloEnergy).epsilon(1e-12));
   CHECK(e.size() == 7);
   // Other materials, or missing parameters, have none.
   StimulusInfo lambert;

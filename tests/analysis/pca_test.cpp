@@ -15,7 +15,8 @@ TEST_CASE("PCA of two variables with r = 0.8 matches the closed form", "[analysi
   Eigen::MatrixXd x(4, 2);
   x << 1, 1, 2, 3, 3, 2, 4, 4;  // r = 0.8
   Pca p = principalComponents(x, {"a", "b"}, {"s1", "s2", "s3", "s4"});
-  // Correlation matrix [[1, r], [r, 1]]: eigenvalues 1 +- r, eigenvectors (1, 1)/sqrt2, (1, -1)/sqrt2.
+  // Correlation matrix [[1, r], [r, 1]]: eigenvalues 1 +- r, eigenvectors (1, 1)/sqrt2 and
+  // (1, -1)/sqrt2.
   CHECK(p.eigenvalues(0) == Approx(1.8).epsilon(1e-13));
   CHECK(p.eigenvalues(1) == Approx(0.2).epsilon(1e-13));
   CHECK(p.explainedVarianceRatio(0) == Approx(0.9).epsilon(1e-13));
@@ -64,7 +65,8 @@ TEST_CASE("covariance PCA of orthogonal contrasts gives their variances", "[anal
   for (int k = 0; k < 3; ++k) CHECK(q.eigenvalues(k) == Approx(1.0).epsilon(1e-12));
 }
 
-TEST_CASE("the sign convention makes each component's largest loading positive", "[analysis][pca]") {
+TEST_CASE("the sign convention makes each component's largest loading positive",
+          "[analysis][pca]") {
   Eigen::MatrixXd v(3, 2);
   v << 0.1, -0.2, -0.9, 0.3, 0.4, -0.93;
   Eigen::VectorXd s = applySignConvention(v);
@@ -74,7 +76,8 @@ TEST_CASE("the sign convention makes each component's largest loading positive",
   CHECK(v(2, 1) == Approx(0.93));
 }
 
-TEST_CASE("PCA drops incomplete rows and constant scales and refuses too little data", "[analysis][pca]") {
+TEST_CASE("PCA drops incomplete rows and constant scales and refuses too little data",
+          "[analysis][pca]") {
   Eigen::MatrixXd x(4, 3);
   x << 1, 2, 5, 2, 1, 5, 3, 4, 5, 4, std::nan(""), 5;
   Pca p = principalComponents(x, {"a", "b", "c"}, {"1", "2", "3", "4"});
@@ -126,7 +129,8 @@ TEST_CASE("ratings driven by two latent factors give two components grouped as t
   // hazy and coated together, orthogonal to them.
   auto dir = [&](const std::string& name) {
     for (std::size_t j = 0; j < p.variables.size(); ++j)
-      if (p.variables[j] == name) return std::pair{p.loadings(Eigen::Index(j), 0), p.loadings(Eigen::Index(j), 1)};
+      if (p.variables[j] == name)
+        return std::pair{p.loadings(Eigen::Index(j), 0), p.loadings(Eigen::Index(j), 1)};
     FAIL("no scale " << name);
     return std::pair{0.0, 0.0};
   };

@@ -17,8 +17,8 @@ struct Truth {
   double a, b, lapse;
 };
 
-std::vector<PsychometricPoint> simulate(const Truth& t, const std::vector<double>& levels, int trials,
-                                        apparatus::core::Pcg32& rng) {
+std::vector<PsychometricPoint> simulate(const Truth& t, const std::vector<double>& levels,
+                                        int trials, apparatus::core::Pcg32& rng) {
   std::vector<PsychometricPoint> points;
   for (double x : levels) {
     double p = psychometricValue(t.family, x, t.a, t.b, 0.5, t.lapse);
@@ -38,14 +38,16 @@ TEST_CASE("threshold and slope have their closed forms", "[analysis][psychometri
     double t = psychometricThreshold(f, a, b);
     CHECK(psychometricCore(f, t, a, b) == Approx(0.5).epsilon(1e-12));
     double h = 1e-6;
-    double numeric = (psychometricCore(f, t + h, a, b) - psychometricCore(f, t - h, a, b)) / (2 * h);
+    double numeric =
+        (psychometricCore(f, t + h, a, b) - psychometricCore(f, t - h, a, b)) / (2 * h);
     CHECK(psychometricSlope(f, a, b) == Approx(numeric).epsilon(1e-6));
   }
   // With guess 0.5 and no lapse, the threshold is the 75 %-correct point.
   CHECK(psychometricValue(F::Logistic, 0.3, 0.3, 0.1, 0.5, 0.0) == Approx(0.75));
 }
 
-TEST_CASE("deviance is zero for a perfect fit and matches the formula otherwise", "[analysis][psychometric]") {
+TEST_CASE("deviance is zero for a perfect fit and matches the formula otherwise",
+          "[analysis][psychometric]") {
   std::vector<PsychometricPoint> pts{{1, 10, 5}, {2, 10, 8}, {3, 20, 20}};
   CHECK(binomialDeviance(pts, {0.5, 0.8, 1.0}) == Approx(0.0).margin(1e-9));
   double expected = 2 * (5 * std::log(5 / 6.0) + 5 * std::log(5 / 4.0));
@@ -57,8 +59,8 @@ TEST_CASE("maximum-likelihood fits recover the simulated parameters of every fam
   using F = PsychometricFamily;
   apparatus::core::Pcg32 rng(2024, 5);
   std::vector<double> levels{0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.35, 0.4, 0.5, 0.7};
-  for (Truth t : {Truth{F::CumulativeGaussian, 0.2, 0.06, 0.02}, Truth{F::Logistic, 0.22, 0.04, 0.03},
-                  Truth{F::Weibull, 0.25, 3.0, 0.01}}) {
+  for (Truth t : {Truth{F::CumulativeGaussian, 0.2, 0.06, 0.02},
+                  Truth{F::Logistic, 0.22, 0.04, 0.03}, Truth{F::Weibull, 0.25, 3.0, 0.01}}) {
     auto points = simulate(t, levels, 2000, rng);
     PsychometricOptions options;
     options.bootstrap = 0;
@@ -72,7 +74,8 @@ TEST_CASE("maximum-likelihood fits recover the simulated parameters of every fam
     // With the true model the deviance is chi-square with about 7 degrees of freedom.
     CHECK(fit.deviance < 24.3);  // 0.1 % upper critical value of chi-square(7)
     // Another family describes the same data less well or equally, never better by much.
-    PsychometricFit other = fitPsychometric(points, t.family == F::Weibull ? F::Logistic : F::Weibull, options);
+    PsychometricFit other =
+        fitPsychometric(points, t.family == F::Weibull ? F::Logistic : F::Weibull, options);
     CHECK(other.deviance > fit.deviance - 5.0);
   }
 }
@@ -95,11 +98,13 @@ TEST_CASE("parametric-bootstrap intervals cover the true threshold about 95 % of
     PsychometricFit fit = fitPsychometric(points, t.family, options);
     if (!fit.ok || fit.bootstrapOk < 140) continue;
     ++ok;
-    thresholdCovered += fit.thresholdCi.low <= trueThreshold && trueThreshold <= fit.thresholdCi.high;
+    thresholdCovered +=
+        fit.thresholdCi.low <= trueThreshold && trueThreshold <= fit.thresholdCi.high;
     slopeCovered += fit.slopeCi.low <= trueSlope && trueSlope <= fit.slopeCi.high;
   }
   double thresholdRate = double(thresholdCovered) / ok, slopeRate = double(slopeCovered) / ok;
-  INFO("threshold coverage " << thresholdRate << ", slope coverage " << slopeRate << " over " << ok);
+  INFO("threshold coverage " << thresholdRate << ", slope coverage " << slopeRate << " over "
+                             << ok);
   CHECK(ok == experiments);
   // Binomial sd of a 95 % rate over 200 experiments is 1.5 %; the band allows for the known
   // slight under-coverage of percentile intervals with few trials.
@@ -123,7 +128,8 @@ TEST_CASE("fits refuse data they cannot determine", "[analysis][psychometric]") 
   CHECK(two.deviance == Approx(0.0).margin(1e-6));
   CHECK(two(0.1) == Approx(0.6).margin(1e-4));
   CHECK(two(0.2) == Approx(0.9).margin(1e-4));
-  auto weibull = fitPsychometric({{0.0, 10, 5}, {0.1, 10, 7}, {0.2, 10, 9}}, PsychometricFamily::Weibull, options);
+  auto weibull = fitPsychometric({{0.0, 10, 5}, {0.1, 10, 7}, {0.2, 10, 9}},
+                                 PsychometricFamily::Weibull, options);
   CHECK_FALSE(weibull.ok);
   CHECK(weibull.problem.find("above 0") != std::string::npos);
   CHECK_THROWS_AS(parsePsychometricFamily("probit2"), apparatus::core::Error);
@@ -131,7 +137,8 @@ TEST_CASE("fits refuse data they cannot determine", "[analysis][psychometric]") 
 
 #include "analysis/two_afc.hpp"
 
-TEST_CASE("percent correct counts each choice once per group, with Wilson intervals", "[analysis][psychometric]") {
+TEST_CASE("percent correct counts each choice once per group, with Wilson intervals",
+          "[analysis][psychometric]") {
   std::vector<ChoiceRow> rows;
   for (int i = 0; i < 20; ++i) {
     ChoiceRow c;

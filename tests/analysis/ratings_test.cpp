@@ -191,7 +191,8 @@ TEST_CASE("exclusions remove practice, slow responses and unreliable participant
   // Completion: keep 120 of P07's 300 responses.
   TidyData partial = data;
   int seen = 0;
-  std::erase_if(partial.ratings, [&](const RatingRow& r) { return r.participant == "P07" && ++seen > 120; });
+  std::erase_if(partial.ratings,
+                [&](const RatingRow& r) { return r.participant == "P07" && ++seen > 120; });
   ExclusionRules completion;
   completion.minCompletion = 0.9;
   ExclusionReport report2;

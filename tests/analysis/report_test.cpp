@@ -66,7 +66,8 @@ TEST_CASE("the study analysis joins ratings, correlates and choices", "[analysis
   REQUIRE(blur);
   CHECK(blur->pearson < -0.95);  // "sharp" runs from sharp (0) to blurry (1); f1 is its opposite
   // 2AFC: pooled and per participant, every family.
-  const PsychometricFit* pooled = findFit(*a.choices, kAllParticipants, PsychometricFamily::CumulativeGaussian);
+  const PsychometricFit* pooled =
+      findFit(*a.choices, kAllParticipants, PsychometricFamily::CumulativeGaussian);
   REQUIRE(pooled);
   REQUIRE(pooled->ok);
   CHECK(pooled->threshold == Approx(twoAfc.threshold).margin(0.03));
@@ -81,7 +82,8 @@ TEST_CASE("the study analysis joins ratings, correlates and choices", "[analysis
   CHECK(h.find("2AFC:") != std::string::npos);
 }
 
-TEST_CASE("the report folder holds the tables, figures and a self-contained HTML", "[analysis][report]") {
+TEST_CASE("the report folder holds the tables, figures and a self-contained HTML",
+          "[analysis][report]") {
   apparatus::test::SimulatedStudy study;
   study.participants = 5;
   TidyData data = study.generate();
@@ -96,15 +98,17 @@ TEST_CASE("the report folder holds the tables, figures and a self-contained HTML
   ReportOptions ro;
   ro.formats.svg = false;  // the PNGs are what the HTML embeds; SVG is the same drawing
   ReportFiles files = writeReport(a, dir.path(), ro);
-  for (const char* name : {"report.html", "report.md", "mean_ratings.csv", "pca.csv", "loadings.csv", "scores.csv",
-                           "correlations.csv", "reliability.csv", "agreement.csv", "percent_correct.csv",
-                           "psychometric.csv", "figures/rating_maps.png", "figures/scale_directions.png",
-                           "figures/correlate_maps.png", "figures/psychometric.png",
-                           "figures/psychometric_participants.png"}) {
+  for (const char* name :
+       {"report.html", "report.md", "mean_ratings.csv", "pca.csv", "loadings.csv", "scores.csv",
+        "correlations.csv", "reliability.csv", "agreement.csv", "percent_correct.csv",
+        "psychometric.csv", "figures/rating_maps.png", "figures/scale_directions.png",
+        "figures/correlate_maps.png", "figures/psychometric.png",
+        "figures/psychometric_participants.png"}) {
     INFO(name);
     CHECK(std::filesystem::exists(dir / name));
   }
-  CsvTable means = parseCsv(apparatus::core::readFile(dir / "mean_ratings.csv"), "mean_ratings.csv");
+  CsvTable means =
+      parseCsv(apparatus::core::readFile(dir / "mean_ratings.csv"), "mean_ratings.csv");
   CHECK(std::vector<std::string>(means.header.begin(), means.header.begin() + 6) ==
         std::vector<std::string>{"stimulus_id", "scale", "mean", "ci_low", "ci_high", "n"});
   CHECK(means.rows.size() == 25 * 6);  // the 7 warp stimuli of the 2AFC part were never rated
@@ -122,7 +126,7 @@ TEST_CASE("the report folder holds the tables, figures and a self-contained HTML
   CHECK(corr.rows.size() == 3 * 6);
   std::string html = apparatus::core::readFile(dir / "report.html");
   CHECK(html.find("data:image/png;base64,iVBORw0KGgo") != std::string::npos);  // an embedded PNG
-  CHECK(html.find("<img src=\"figures/") == std::string::npos);              // nothing outside the file
+  CHECK(html.find("<img src=\"figures/") == std::string::npos);  // nothing outside the file
   std::string md = apparatus::core::readFile(dir / "report.md");
   CHECK(md.find("![") != std::string::npos);
   CHECK(md.find("ICC(2,k)") != std::string::npos);

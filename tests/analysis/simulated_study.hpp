@@ -97,7 +97,8 @@ struct SimulatedStudy {
               row.stimulusId = stimulusId(i, j);
               row.scale = scales[k].name;
               double t = truth(k, i, j);
-              double value = scales[k].base + gain[k] * (t - scales[k].base) + offset[k] + noise * gauss();
+              double value =
+                  scales[k].base + gain[k] * (t - scales[k].base) + offset[k] + noise * gauss();
               row.rating = clamp ? std::clamp(value, 0.0, 1.0) : value;
               row.rtMs = 800 + 400 * rng.nextDouble() + 300 * double(k);
               data.ratings.push_back(row);
@@ -134,7 +135,8 @@ struct SimulatedTwoAfc {
     for (int p = 0; p < participants; ++p) {
       std::string pid = fmt::format("W{:02d}", p + 1);
       double u1 = std::max(rng.nextDouble(), 1e-300), u2 = rng.nextDouble();
-      double t = threshold + thresholdSd * std::sqrt(-2 * std::log(u1)) * std::cos(6.283185307179586 * u2);
+      double t =
+          threshold + thresholdSd * std::sqrt(-2 * std::log(u1)) * std::cos(6.283185307179586 * u2);
       int trial = 0;
       for (int r = 0; r < trialsPerLevel; ++r)
         for (double l : levels) {
@@ -147,7 +149,8 @@ struct SimulatedTwoAfc {
           std::string test = fmt::format("warp-{}", l);
           c.stimulusFirst = testFirst ? test : "warp-0";
           c.stimulusSecond = testFirst ? "warp-0" : test;
-          double p = analysis::psychometricValue(analysis::PsychometricFamily::CumulativeGaussian, l, t, sd, 0.5, lapse);
+          double p = analysis::psychometricValue(analysis::PsychometricFamily::CumulativeGaussian,
+                                                 l, t, sd, 0.5, lapse);
           bool right = rng.nextDouble() < p;
           c.correct = right ? 1 : 0;
           c.chosen = (right == testFirst) ? 0 : 1;

@@ -33,7 +33,8 @@ TEST_CASE("the normal quantile inverts the normal CDF", "[analysis][stats]") {
 }
 
 TEST_CASE("Wilson intervals match published values", "[analysis][stats]") {
-  // Newcombe (1998), Table I: 0/10 -> 0 to 0.2775; 5/10 -> 0.2366 to 0.7634; 81/263 -> 0.2553 to 0.3662.
+  // Newcombe (1998), Table I: 0/10 -> 0 to 0.2775; 5/10 -> 0.2366 to 0.7634;
+  // 81/263 -> 0.2553 to 0.3662.
   Interval a = wilsonInterval(0, 10), b = wilsonInterval(5, 10), c = wilsonInterval(81, 263);
   CHECK(a.low == Approx(0.0).margin(1e-12));
   CHECK(a.high == Approx(0.2775).margin(5e-5));
@@ -68,7 +69,9 @@ TEST_CASE("ICC forms reproduce Shrout and Fleiss's worked example", "[analysis][
 
 TEST_CASE("a cubic surface reproduces a cubic exactly and reports its fit", "[analysis][surface]") {
   std::vector<double> x, y, z;
-  auto f = [](double a, double b) { return 1 + 2 * a - b + 0.5 * a * a * b - 3 * b * b * b + a * b; };
+  auto f = [](double a, double b) {
+    return 1 + 2 * a - b + 0.5 * a * a * b - 3 * b * b * b + a * b;
+  };
   for (double a : {0.1, 0.2, 0.3, 0.4, 0.5})
     for (double b : {1.0, 2.0, 3.0, 4.0, 5.0}) {
       x.push_back(a);
@@ -80,7 +83,8 @@ TEST_CASE("a cubic surface reproduces a cubic exactly and reports its fit", "[an
   CHECK(s(0.25, 2.5) == Approx(f(0.25, 2.5)).epsilon(1e-9));
   CHECK(s(0.45, 4.2) == Approx(f(0.45, 4.2)).epsilon(1e-9));
   // Three levels on an axis cannot determine a cubic in that axis.
-  std::vector<double> x3{0, 1, 2, 0, 1, 2, 0, 1, 2, 0, 1, 2}, y3{0, 0, 0, 1, 1, 1, 2, 2, 2, 3, 3, 3};
+  std::vector<double> x3{0, 1, 2, 0, 1, 2, 0, 1, 2, 0, 1, 2},
+      y3{0, 0, 0, 1, 1, 1, 2, 2, 2, 3, 3, 3};
   std::vector<double> z3(12, 1.0);
   CHECK_THROWS_AS(PolynomialSurface(x3, y3, z3, 3), apparatus::core::Error);
 }

@@ -120,7 +120,8 @@ struct Study {
 
 // `renameIds`: give every stimulus another hash suffix, as an older apparatus that resolved
 // the protocol to slightly different parameters would have.
-void writeRatingSessions(const std::string& db, int participants, std::uint64_t seed, bool renameIds = false) {
+void writeRatingSessions(const std::string& db, int participants, std::uint64_t seed,
+                         bool renameIds = false) {
   protocols::Protocol p = loadProtocol(kRatingProtocol);
   stimuli::Manifest m = manifestOf(p);
   if (renameIds)
@@ -154,7 +155,8 @@ void writeRatingSessions(const std::string& db, int participants, std::uint64_t 
       r.responseNs = 2000000000;
       r.rtMs = 1500 + 10 * t.index;
       for (const auto& scale : p.experiment.scales) {
-        double v = truth(scale.name, s->space.at("alpha_w"), s->space.at("ratio_n")) + 0.05 * gauss();
+        double v =
+            truth(scale.name, s->space.at("alpha_w"), s->space.at("ratio_n")) + 0.05 * gauss();
         r.ratings.push_back({scale.name, std::clamp(v, 0.0, 1.0), 0, 0, 1});
       }
       store.commitTrial(id, t, r);
@@ -184,9 +186,11 @@ void writeChoiceSessions(const std::string& db, int participants, std::uint64_t 
     std::int64_t id = store.createSession(ns, plan);
     for (const auto& t : plan) {
       REQUIRE(t.targetPosition >= 0);
-      double a0 = m.find(t.stimulusIds[0])->space.at("alpha"), a1 = m.find(t.stimulusIds[1])->space.at("alpha");
+      double a0 = m.find(t.stimulusIds[0])->space.at("alpha"),
+             a1 = m.find(t.stimulusIds[1])->space.at("alpha");
       double d = std::abs(a0 - a1);
-      double pc = analysis::psychometricValue(analysis::PsychometricFamily::CumulativeGaussian, d, 0.3, 0.15, 0.5, 0.02);
+      double pc = analysis::psychometricValue(analysis::PsychometricFamily::CumulativeGaussian, d,
+                                              0.3, 0.15, 0.5, 0.02);
       experiments::TrialResult r;
       r.rtMs = 700;
       bool right = rng.nextDouble() < pc;
@@ -224,8 +228,9 @@ TEST_CASE("a rating database loads into tidy tables with the protocol's scales a
   CHECK_THROWS_AS(analysis::loadStore(study.db, {"no-such-protocol", {}}), core::Error);
 }
 
-TEST_CASE("stimulus parameters come from the stored stimulus set, not from re-expanding the protocol",
-          "[analysis][store]") {
+TEST_CASE(
+    "stimulus parameters come from the stored stimulus set, not from re-expanding the protocol",
+    "[analysis][store]") {
   // The sessions ran with a stimulus set whose ids this version's expansion of the protocol
   // does not give (as after a change of defaults): the stored set still names them all.
   Study study;
@@ -250,7 +255,8 @@ TEST_CASE("the analysis of a stored two-factor study finds the two factors and t
   options.bootstrap.replicates = 200;
   analysis::MaterialCorrelateOptions mco;
   mco.sliceMoments = false;  // the quadrature is covered by the materials tests
-  analysis::StudyAnalysis a = analysis::analyzeStudy(data, options, analysis::materialCorrelateProvider(mco));
+  analysis::StudyAnalysis a =
+      analysis::analyzeStudy(data, options, analysis::materialCorrelateProvider(mco));
   REQUIRE(a.ratings);
   REQUIRE(a.ratings->pca);
   const analysis::Pca& pca = *a.ratings->pca;
@@ -265,7 +271,8 @@ TEST_CASE("the analysis of a stored two-factor study finds the two factors and t
     REQUIRE(i >= 0);
     REQUIRE(j >= 0);
     double x = pca.loadings(i, 0) * pca.loadings(j, 0) + pca.loadings(i, 1) * pca.loadings(j, 1);
-    double n = std::hypot(pca.loadings(i, 0), pca.loadings(i, 1)) * std::hypot(pca.loadings(j, 0), pca.loadings(j, 1));
+    double n = std::hypot(pca.loadings(i, 0), pca.loadings(i, 1)) *
+               std::hypot(pca.loadings(j, 0), pca.loadings(j, 1));
     return std::acos(std::clamp(x / n, -1.0, 1.0)) * 180 / M_PI;
   };
   CHECK(angle("blurry", "unpolished") < 10);
@@ -301,14 +308,15 @@ TEST_CASE("a 2AFC database gives levels as distances from the reference and reco
   options.psychometric.bootstrap = 100;
   analysis::StudyAnalysis a = analysis::analyzeStudy(data, options);
   REQUIRE(a.choices);
-  const analysis::PsychometricFit* fit =
-      analysis::findFit(*a.choices, analysis::kAllParticipants, analysis::PsychometricFamily::CumulativeGaussian);
+  const analysis::PsychometricFit* fit = analysis::findFit(
+      *a.choices, analysis::kAllParticipants, analysis::PsychometricFamily::CumulativeGaussian);
   REQUIRE(fit);
   REQUIRE(fit->ok);
   CHECK(fit->threshold == Approx(0.3).margin(0.08));
 }
 
-TEST_CASE("apparatus export writes a CSV that reads back to the database's tables", "[analysis][store][cli]") {
+TEST_CASE("apparatus export writes a CSV that reads back to the database's tables",
+          "[analysis][store][cli]") {
   Study study;
   writeRatingSessions(study.db, 2, 5);
   writeChoiceSessions(study.db, 2, 6);
@@ -338,7 +346,8 @@ TEST_CASE("apparatus export writes a CSV that reads back to the database's table
   CHECK(bad.err.find("csv") != std::string::npos);
 }
 
-TEST_CASE("apparatus analyze writes the report of a database and prints the headline", "[analysis][store][cli]") {
+TEST_CASE("apparatus analyze writes the report of a database and prints the headline",
+          "[analysis][store][cli]") {
   Study study;
   writeRatingSessions(study.db, 3, 7);
   std::string out = study.dir / "report";
@@ -349,8 +358,9 @@ TEST_CASE("apparatus analyze writes the report of a database and prints the head
   CHECK(r.out.find("hazy vs halo_energy") != std::string::npos);
   CHECK(r.out.find("simulated") != std::string::npos);
   CHECK(r.out.find("report.html") != std::string::npos);
-  for (const char* f : {"report.html", "report.md", "mean_ratings.csv", "pca.csv", "loadings.csv", "correlations.csv",
-                        "figures/rating_maps.png", "figures/scale_directions.png", "figures/correlate_maps.png"}) {
+  for (const char* f : {"report.html", "report.md", "mean_ratings.csv", "pca.csv", "loadings.csv",
+                        "correlations.csv", "figures/rating_maps.png",
+                        "figures/scale_directions.png", "figures/correlate_maps.png"}) {
     INFO(f);
     CHECK(std::filesystem::exists(std::filesystem::path(out) / f));
   }
@@ -368,8 +378,9 @@ static bool practiceComesFirst(const TidyData& data) {
   return !data.ratings.empty();
 }
 
-TEST_CASE("the report says how each session ran: refresh, dropped frames, resumes and early presses",
-          "[analysis][store]") {
+TEST_CASE(
+    "the report says how each session ran: refresh, dropped frames, resumes and early presses",
+    "[analysis][store]") {
   Study study;
   protocols::Protocol p = loadProtocol(kRatingProtocol);
   stimuli::Manifest m = manifestOf(p);
@@ -409,12 +420,15 @@ TEST_CASE("the report says how each session ran: refresh, dropped frames, resume
       if (k == 5) {
         r.timedOut = true;
       } else {
-        for (const auto& scale : p.experiment.scales) r.ratings.push_back({scale.name, 0.5, 0, 0, 1});
+        for (const auto& scale : p.experiment.scales)
+          r.ratings.push_back({scale.name, 0.5, 0, 0, 1});
       }
-      if (k == 2) r.events = {{"early-input", 5, 0, "right before the rating screen accepted input"},
-                              {"early-input", 6, 0, "mouse click before the rating screen accepted input"}};
+      if (k == 2)
+        r.events = {{"early-input", 5, 0, "right before the rating screen accepted input"},
+                    {"early-input", 6, 0, "mouse click before the rating screen accepted input"}};
       if (k == 4) r.events = {{"focus-lost", 7, 0, ""}, {"escape-cancelled", 8, 0, "rating"}};
-      if (k == 9) r.events = {{"early-input", 9, 0, "right before the rating screen accepted input"}};
+      if (k == 9)
+        r.events = {{"early-input", 9, 0, "right before the rating screen accepted input"}};
       store.commitTrial(id, t, r);
     }
   }
@@ -453,15 +467,18 @@ TEST_CASE("the report says how each session ran: refresh, dropped frames, resume
   CHECK(listedTable.out.find("3 in 2 trials") != std::string::npos);
 
   const std::string out = study.dir / "report";
-  auto r = test::runApparatus({"analyze", study.db, "-o", out, "--bootstrap", "20", "--no-figures"});
+  auto r =
+      test::runApparatus({"analyze", study.db, "-o", out, "--bootstrap", "20", "--no-figures"});
   INFO(r.out << r.err);
   REQUIRE(r.exitCode == 0);
-  CHECK(r.out.find("sessions: 1, 10 trials answered; trials with dropped frames: 2; early presses: 3") !=
+  CHECK(r.out.find(
+            "sessions: 1, 10 trials answered; trials with dropped frames: 2; early presses: 3") !=
         std::string::npos);
   const std::string md = core::readFile(std::filesystem::path(out) / "report.md");
   CHECK(md.find("## Sessions and timing") != std::string::npos);
-  CHECK(md.find("Frames were dropped in 2 of the 10 trials shown on a display (3 frames in all).") !=
-        std::string::npos);
+  CHECK(
+      md.find("Frames were dropped in 2 of the 10 trials shown on a display (3 frames in all).") !=
+      std::string::npos);
   CHECK(md.find("| P07 | 1 | running | 10 / ") != std::string::npos);
   CHECK(md.find("P07 session 1: window 1920x1080; 60.020 Hz measured") != std::string::npos);
   const std::filesystem::path csvFile = std::filesystem::path(out) / "sessions.csv";
@@ -486,17 +503,19 @@ TEST_CASE("the report says how each session ran: refresh, dropped frames, resume
   // from its export alike.
   REQUIRE(practiceComesFirst(data));
   const std::string exported = study.dir / "study.csv";
-  REQUIRE(test::runApparatus({"export", study.db, "--format", "csv", "-o", exported}).exitCode == 0);
+  REQUIRE(test::runApparatus({"export", study.db, "--format", "csv", "-o", exported}).exitCode ==
+          0);
   for (const std::string& input : {std::string(study.db), exported})
     for (const auto& [limit, dropped] : {std::pair{"1", 4}, std::pair{"0", 8}}) {
       const std::string folder = study.dir / fmt::format("report-{}", limit);
-      auto run = test::runApparatus(
-          {"analyze", input, "-o", folder, "--bootstrap", "20", "--no-figures", "--max-dropped-frames", limit});
+      auto run = test::runApparatus({"analyze", input, "-o", folder, "--bootstrap", "20",
+                                     "--no-figures", "--max-dropped-frames", limit});
       INFO(input << " " << limit << ": " << run.out << run.err);
       REQUIRE(run.exitCode == 0);
       const std::string report = core::readFile(std::filesystem::path(folder) / "report.md");
-      CHECK(report.find(fmt::format("responses of trials that dropped more than {} frame{} dropped: {}", limit,
-                                    std::string(limit) == "1" ? "" : "s", dropped)) != std::string::npos);
+      CHECK(report.find(fmt::format(
+                "responses of trials that dropped more than {} frame{} dropped: {}", limit,
+                std::string(limit) == "1" ? "" : "s", dropped)) != std::string::npos);
     }
   const std::string exportedText = core::readFile(exported);
   CHECK(exportedText.find(",dropped_frames,") != std::string::npos);

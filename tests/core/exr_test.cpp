@@ -46,7 +46,8 @@ TEST_CASE("EXR half channels round within half precision; Z stays float", "[core
   for (const auto& c : info.channels) CHECK(c.type == (c.name == "Z" ? "float" : "half"));
   Image back = readExr(dir / "h.exr");
   auto a = image.channel("R"), b = back.channel("R");
-  for (std::size_t i = 0; i < a.size(); ++i) REQUIRE(std::abs(a[i] - b[i]) <= 1e-3f * std::abs(a[i]) + 1e-7f);
+  for (std::size_t i = 0; i < a.size(); ++i)
+    REQUIRE(std::abs(a[i] - b[i]) <= 1e-3f * std::abs(a[i]) + 1e-7f);
   auto za = image.channel("Z"), zb = back.channel("Z");
   for (std::size_t i = 0; i < za.size(); ++i) REQUIRE(za[i] == zb[i]);
 }

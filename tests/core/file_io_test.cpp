@@ -65,6 +65,7 @@ TEST_CASE("Error formats file:line:col, code and hint", "[core][error]") {
   Error e("protocol.unknown-key", "unknown key 'alpha_ww'", FileLoc{"p.yaml", 12, 5},
           "did you mean 'alpha_w'?");
   CHECK(e.format() ==
-        "p.yaml:12:5: error: unknown key 'alpha_ww' [protocol.unknown-key]\n  hint: did you mean 'alpha_w'?");
+        "p.yaml:12:5: error: unknown key 'alpha_ww' [protocol.unknown-key]\n  hint: did you mean "
+        "'alpha_w'?");
   CHECK(Error("x.y", "m").format() == "error: m [x.y]");
 }

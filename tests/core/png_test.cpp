@@ -25,7 +25,8 @@ TEST_CASE("PNG 8 and 16 bit round trips for gray, RGB and RGBA", "[core][png]") 
                                                              {"R", "G", "B", "A"}}) {
       Image image = ramp(channels);
       image.attributes()["stimulus_id"] = "s1";
-      std::string file = dir / ("t" + std::to_string(bits) + std::to_string(channels.size()) + ".png");
+      std::string file =
+          dir / ("t" + std::to_string(bits) + std::to_string(channels.size()) + ".png");
       writePng(file, image, {bits, /*encodeSrgb=*/false});
       ImageInfo info = probeImage(file);
       CHECK(info.bitDepth == bits);
@@ -36,7 +37,8 @@ TEST_CASE("PNG 8 and 16 bit round trips for gray, RGB and RGBA", "[core][png]") 
       const double step = 1.0 / (bits == 16 ? 65535.0 : 255.0);
       for (const auto& name : channels) {
         auto a = image.channel(name), b = back.channel(name);
-        for (std::size_t i = 0; i < a.size(); ++i) REQUIRE(std::abs(a[i] - b[i]) <= 0.5 * step + 1e-7);
+        for (std::size_t i = 0; i < a.size(); ++i)
+          REQUIRE(std::abs(a[i] - b[i]) <= 0.5 * step + 1e-7);
       }
     }
   }

@@ -64,13 +64,16 @@ std::map<std::string, std::string> folderBytes(const fs::path& dir) {
 long long footprint(const fs::path& dir, long long block) {
   long long total = 0;
   for (const auto& e : fs::recursive_directory_iterator(dir))
-    total += e.is_regular_file() ? (static_cast<long long>(e.file_size()) + block - 1) / block * block : block;
+    total += e.is_regular_file()
+                 ? (static_cast<long long>(e.file_size()) + block - 1) / block * block
+                 : block;
   return total;
 }
 
 int countLines(const std::string& text, const std::string& prefix) {
   int n = 0;
-  for (std::size_t at = 0; (at = text.find(prefix, at)) != std::string::npos; at += prefix.size()) ++n;
+  for (std::size_t at = 0; (at = text.find(prefix, at)) != std::string::npos; at += prefix.size())
+    ++n;
   return n;
 }
 
@@ -107,7 +110,8 @@ TEST_CASE("a full disk during generation stops it cleanly; with space the same c
   core::writeFileAtomic(dir / "set.yaml", test::kTinySetProtocol);
   // The reference: the whole set generated where there is room.
   const std::string reference = dir / "reference";
-  auto ok = test::runApparatus({"generate", dir / "set.yaml", "--out", reference, "--threads", "1"});
+  auto ok =
+      test::runApparatus({"generate", dir / "set.yaml", "--out", reference, "--threads", "1"});
   INFO(ok.out << ok.err);
   REQUIRE(ok.exitCode == 0);
   const long long page = 4096;
@@ -207,7 +211,8 @@ TEST_CASE("a full disk during a session stops it with store.disk-full and loses 
   INFO(resumed.out << resumed.err);
   REQUIRE(resumed.exitCode == 0);
   CHECK_THAT(resumed.out, Catch::Contains("resuming session 1"));
-  experiments::Store store = experiments::Store::open(db, {.create = false, .integrityCheck = true});
+  experiments::Store store =
+      experiments::Store::open(db, {.create = false, .integrityCheck = true});
   const auto sessions = store.sessions();
   REQUIRE(sessions.size() == 1);
   CHECK(sessions[0].status == experiments::SessionStatus::Completed);
@@ -304,7 +309,8 @@ TEST_CASE("a database locked by another process mid-session stops it cleanly; it
   auto resumed = test::runChild(s.runArgs(db));
   INFO(resumed.out << resumed.err);
   REQUIRE(resumed.exitCode == 0);
-  experiments::Store store = experiments::Store::open(db, {.create = false, .integrityCheck = true});
+  experiments::Store store =
+      experiments::Store::open(db, {.create = false, .integrityCheck = true});
   const auto sessions = store.sessions();
   REQUIRE(sessions.size() == 1);
   CHECK(store.responses(sessions[0].id).size() == 40);
@@ -315,8 +321,9 @@ TEST_CASE("a database locked by another process mid-session stops it cleanly; it
              stopped.exitCode, acknowledged, resumed.exitCode);
 }
 
-TEST_CASE("a stimulus file altered after generation is refused before the session touches the database",
-          "[hardening][fault][integrity]") {
+TEST_CASE(
+    "a stimulus file altered after generation is refused before the session touches the database",
+    "[hardening][fault][integrity]") {
   SessionStudy s(2);
   const std::string db = s.dir / "study.sqlite";
   // A session interrupted after some trials, to be resumed.

@@ -87,7 +87,9 @@ struct ExrBytes {
     attribute("dataWindow", "box2i", box);
     return attribute("displayWindow", "box2i", box);
   }
-  ExrBytes& compression(int c) { return attribute("compression", "compression", std::string(1, char(c))); }
+  ExrBytes& compression(int c) {
+    return attribute("compression", "compression", std::string(1, char(c)));
+  }
   ExrBytes& tiles(std::int32_t w, std::int32_t h, int mode) {
     std::string t;
     putInt(t, w);
@@ -124,7 +126,7 @@ TEST_CASE("every seed OpenEXR file reads with its size, channels and values",
     const char* file;
     int width, height;
     std::vector<std::string> channels;  // in OpenEXR's (sorted) order
-    std::vector<int> patternIndex;      // make-seeds.cpp's channel number of each, -1: not the pattern
+    std::vector<int> patternIndex;  // make-seeds.cpp's channel number of each, -1: not the pattern
     int compression;
     bool tiled;
     float tolerance;  // half rounding, or the loss of a lossy compression
@@ -206,7 +208,8 @@ TEST_CASE("every seed PNG file reads with its size and channels, values in [0, 1
       {"gray-alpha-16-interlaced.png", 9, 5, ya},
   };
   int files = 0;
-  for (const auto& entry : fs::directory_iterator(kSeeds)) files += entry.path().extension() == ".png";
+  for (const auto& entry : fs::directory_iterator(kSeeds))
+    files += entry.path().extension() == ".png";
   CHECK(files == int(std::size(seeds)));
   for (const auto& s : seeds) {
     INFO(s.file);
@@ -263,7 +266,8 @@ TEST_CASE("hostile OpenEXR headers are refused before OpenEXR allocates what the
     CHECK(readExrCode(shortTable.bytes) == "image.corrupt");
   }
   SECTION("a scanline image taller than its offset table") {
-    const auto exr = ExrBytes().channels({"R", "G"}).compression(0).window(0, 0, 99, 9999).rest().end(80);
+    const auto exr =
+        ExrBytes().channels({"R", "G"}).compression(0).window(0, 0, 99, 9999).rest().end(80);
     CHECK(readExrCode(exr.bytes, &message) == "image.corrupt");
     CHECK_THAT(message, Catch::Contains("10000 chunks"));
   }
@@ -283,7 +287,8 @@ TEST_CASE("hostile OpenEXR headers are refused before OpenEXR allocates what the
     // disagree on where the next attribute starts.
     std::string box;
     for (std::int32_t v : {0, 0, 7, 7}) putInt(box, v);
-    const auto exr = ExrBytes().channels({"R"}).attribute("dataWindow", "box2i", box + "xxxx").rest().end(64);
+    const auto exr =
+        ExrBytes().channels({"R"}).attribute("dataWindow", "box2i", box + "xxxx").rest().end(64);
     CHECK(readExrCode(exr.bytes, &message) == "image.corrupt");
     CHECK_THAT(message, Catch::Contains("is 20 bytes instead of 16"));
   }
@@ -292,7 +297,8 @@ TEST_CASE("hostile OpenEXR headers are refused before OpenEXR allocates what the
     putInt(preview, 65535);
     putInt(preview, 65535);
     preview += "rgba";
-    const auto exr = ExrBytes().channels({"R"}).attribute("preview", "preview", preview).rest().end(64);
+    const auto exr =
+        ExrBytes().channels({"R"}).attribute("preview", "preview", preview).rest().end(64);
     CHECK(readExrCode(exr.bytes, &message) == "image.corrupt");
     CHECK_THAT(message, Catch::Contains("65535 x 65535"));
   }
@@ -300,7 +306,8 @@ TEST_CASE("hostile OpenEXR headers are refused before OpenEXR allocates what the
     std::string list;
     putInt(list, 1000000);
     list += "abc";
-    const auto exr = ExrBytes().channels({"R"}).attribute("names", "stringvector", list).rest().end(64);
+    const auto exr =
+        ExrBytes().channels({"R"}).attribute("names", "stringvector", list).rest().end(64);
     CHECK(readExrCode(exr.bytes) == "image.corrupt");
   }
   SECTION("a name longer than OpenEXR's 255 characters") {
@@ -321,17 +328,24 @@ TEST_CASE("hostile OpenEXR headers are refused before OpenEXR allocates what the
     CHECK_THAT(message, Catch::Contains("more than the limit of 1073741824"));
   }
   SECTION("a data window far beyond int range once OpenEXR adds to it") {
-    const auto exr = ExrBytes().channels({"R"}).compression(0).window(-2000000000, 0, 7, 7).rest().end(64);
+    const auto exr =
+        ExrBytes().channels({"R"}).compression(0).window(-2000000000, 0, 7, 7).rest().end(64);
     CHECK(readExrCode(exr.bytes, &message) == "image.corrupt");
     CHECK_THAT(message, Catch::Contains("beyond +-2^30"));
   }
   SECTION("subsampled channels, unknown compression, zero tiles, bad version flags") {
     CHECK(readExrCode(ExrBytes().channels({"R"}, 2).window(0, 0, 7, 7).rest().end(64).bytes) ==
           "image.unsupported");
-    CHECK(readExrCode(ExrBytes().channels({"R"}).compression(42).window(0, 0, 7, 7).rest().end(64).bytes) ==
+    CHECK(readExrCode(
+              ExrBytes().channels({"R"}).compression(42).window(0, 0, 7, 7).rest().end(64).bytes) ==
           "image.corrupt");
-    CHECK(readExrCode(ExrBytes(0x200).channels({"R"}).window(0, 0, 7, 7).tiles(0, 8, 0).rest().end(64).bytes) ==
-          "image.corrupt");
+    CHECK(readExrCode(ExrBytes(0x200)
+                          .channels({"R"})
+                          .window(0, 0, 7, 7)
+                          .tiles(0, 8, 0)
+                          .rest()
+                          .end(64)
+                          .bytes) == "image.corrupt");
     CHECK(readExrCode(ExrBytes(0x4000).end().bytes) == "image.corrupt");
     CHECK(readExrCode(ExrBytes(0x1000).end().bytes) == "image.unsupported");
     CHECK(readExrCode(ExrBytes(0x800).end().bytes) == "image.unsupported");

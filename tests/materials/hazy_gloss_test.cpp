@@ -256,7 +256,8 @@ void checkFusedCallsEqualSeparate(const Bsdf& bsdf) {
   for (int i = 0; i < 2000; ++i) {
     const Vec3 wo = test::randomUpper(rng);
     Vec3 wi = test::randomUpper(rng);
-    if (i % 3 == 1) wi = core::normalize(Vec3{-wo.x + 0.05 * (rng.nextDouble() - 0.5), -wo.y, wo.z});
+    if (i % 3 == 1)
+      wi = core::normalize(Vec3{-wo.x + 0.05 * (rng.nextDouble() - 0.5), -wo.y, wo.z});
     if (i % 3 == 2) wi.z = -wi.z;  // below the surface: zero everywhere
     double pdf = -1;
     const Rgb f = bsdf.evalWithPdf(wo, wi, pdf);

@@ -22,7 +22,8 @@ const std::string kBadDir = std::string(APPARATUS_TEST_DATA) + "/protocols/bad";
 
 void replaceAll(std::string& s, const std::string& from, const std::string& to) {
   if (from.empty()) return;
-  for (std::size_t pos = s.find(from); pos != std::string::npos; pos = s.find(from, pos + to.size()))
+  for (std::size_t pos = s.find(from); pos != std::string::npos;
+       pos = s.find(from, pos + to.size()))
     s.replace(pos, from.size(), to);
 }
 
@@ -60,7 +61,8 @@ TEST_CASE("malformed protocols report exactly the expected problems", "[protocol
     SECTION(file.filename().string()) {
       auto start = std::chrono::steady_clock::now();
       std::string actual = report(file);
-      double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      double seconds =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       CHECK(seconds < 2.0);
       fs::path expectedFile = file;
       expectedFile.replace_extension(".expected");

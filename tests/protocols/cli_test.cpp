@@ -20,7 +20,8 @@ std::vector<std::string> lines(const std::string& text) {
 }
 }  // namespace
 
-TEST_CASE("apparatus validate: exit 0 for valid files, 1 with located errors on stderr", "[protocols][cli]") {
+TEST_CASE("apparatus validate: exit 0 for valid files, 1 with located errors on stderr",
+          "[protocols][cli]") {
   auto ok = runApparatus({"validate", sourcePath("protocols/hazy-gloss-rating.yaml"),
                           sourcePath("protocols/warp-sharpness-2afc.yaml"),
                           sourcePath("protocols/scratched-metal-rating.yaml")});
@@ -33,12 +34,14 @@ TEST_CASE("apparatus validate: exit 0 for valid files, 1 with located errors on 
   auto fail = runApparatus({"validate", sourcePath("protocols/hazy-gloss-rating.yaml"), bad});
   CHECK(fail.exitCode == 1);
   CHECK(fail.err.find(bad + ":9:5: error: unknown key 'alpha_ww' in stimuli.material "
-                            "[protocol.unknown-key]\n  hint: did you mean 'alpha_w'?") != std::string::npos);
+                            "[protocol.unknown-key]\n  hint: did you mean 'alpha_w'?") !=
+        std::string::npos);
   CHECK(fail.err.find("1 of 2 files have problems") != std::string::npos);
 
   auto missing = runApparatus({"validate", "/nonexistent/protocol.yaml"});
   CHECK(missing.exitCode == 1);
-  CHECK(missing.err.find("/nonexistent/protocol.yaml: error: no such protocol file") != std::string::npos);
+  CHECK(missing.err.find("/nonexistent/protocol.yaml: error: no such protocol file") !=
+        std::string::npos);
 }
 
 TEST_CASE("apparatus expand: one row per stimulus, id first", "[protocols][cli]") {

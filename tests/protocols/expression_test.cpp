@@ -55,7 +55,8 @@ TEST_CASE("expressions follow arithmetic precedence and associativity", "[protoc
   CHECK(parseOk("  2.5E-1  ").evaluateConstant() == 0.25);
 }
 
-TEST_CASE("expressions of variables evaluate like the same C++ arithmetic", "[protocols][expression]") {
+TEST_CASE("expressions of variables evaluate like the same C++ arithmetic",
+          "[protocols][expression]") {
   for (double r : {1.0 / 6, 2.0 / 6, 0.5, 4.0 / 6, 5.0 / 6}) {
     double kTotal = 0.95;
     CHECK(evalWith("(1 - ratio_n) * k_total", {{"ratio_n", r}, {"k_total", kTotal}}) ==
@@ -86,11 +87,13 @@ TEST_CASE("canonical text re-parses to the same evaluation", "[protocols][expres
   }
   // a + (b + c) and (a + b) + c round differently in floating point: the parentheses stay.
   CHECK(parseOk("a + (b + c)").canonical() == "a + (b + c)");
-  double viaText = evalWith(parseOk("x + (y + z)").canonical(), {{"x", 0.1}, {"y", 0.2}, {"z", 0.3}});
+  double viaText =
+      evalWith(parseOk("x + (y + z)").canonical(), {{"x", 0.1}, {"y", 0.2}, {"z", 0.3}});
   CHECK(viaText == 0.1 + (0.2 + 0.3));
 }
 
-TEST_CASE("malformed expressions are refused with the offending position", "[protocols][expression]") {
+TEST_CASE("malformed expressions are refused with the offending position",
+          "[protocols][expression]") {
   auto e1 = parseFails("(1 - ratio_n * 0.95");
   CHECK(e1.message == "'(' is never closed");
   CHECK(e1.offset == 0);
@@ -119,7 +122,8 @@ TEST_CASE("expression parsing is bounded", "[protocols][expression]") {
   CHECK(parseFails(deep).message.find("longer than") != std::string::npos);
   std::string nested = std::string(65, '(') + "1" + std::string(65, ')');
   CHECK(parseFails(nested).message == "more than 64 nested signs or parentheses");
-  CHECK(parseFails(std::string(65, '-') + "1").message == "more than 64 nested signs or parentheses");
+  CHECK(parseFails(std::string(65, '-') + "1").message ==
+        "more than 64 nested signs or parentheses");
   std::string ok = std::string(64, '(') + "1" + std::string(64, ')');
   CHECK(parseOk(ok).evaluateConstant() == 1);
   // A long flat sum evaluates iteratively.
@@ -128,7 +132,8 @@ TEST_CASE("expression parsing is bounded", "[protocols][expression]") {
   CHECK(parseOk(sum).evaluateConstant() == 1001);
 }
 
-TEST_CASE("numbers are strict decimals and format in shortest round-trip form", "[protocols][expression]") {
+TEST_CASE("numbers are strict decimals and format in shortest round-trip form",
+          "[protocols][expression]") {
   CHECK(parseNumber("0.0833") == 0.0833);
   CHECK(parseNumber("-3") == -3.0);
   CHECK(parseNumber("+3") == 3.0);

@@ -85,14 +85,16 @@ TEST_CASE("stimulus ids are stable: slug of the coordinates plus a hash of the p
   }
   CHECK(ids.size() == 25);
   // Expanding again (a fresh load) gives the same ids and seeds.
-  std::vector<StimulusSpec> again = expand(load(sourcePath("protocols/hazy-gloss-rating.yaml"), testOptions()));
+  std::vector<StimulusSpec> again =
+      expand(load(sourcePath("protocols/hazy-gloss-rating.yaml"), testOptions()));
   for (std::size_t i = 0; i < stimuli.size(); ++i) {
     CHECK(again[i].id == stimuli[i].id);
     CHECK(again[i].seed == stimuli[i].seed);
   }
 }
 
-TEST_CASE("formatting does not change the protocol hash or the ids; content does", "[protocols][hash]") {
+TEST_CASE("formatting does not change the protocol hash or the ids; content does",
+          "[protocols][hash]") {
   std::string original = core::readFile(sourcePath("protocols/hazy-gloss-rating.yaml"));
   Protocol a = load(sourcePath("protocols/hazy-gloss-rating.yaml"), testOptions());
   // The same study, written differently: flow style, no comments, other key order, other
@@ -166,22 +168,25 @@ stimuli:
   CHECK(expand(d)[0].id == sa[0].id);
 }
 
-TEST_CASE("ranges, log ranges, zip and points expand in the documented order", "[protocols][expand]") {
+TEST_CASE("ranges, log ranges, zip and points expand in the documented order",
+          "[protocols][expand]") {
   Protocol lin = loadText(tinyProtocol("  space:\n    x: {from: 0, to: 1, steps: 5}\n",
                                        "{model: lambertian, albedo: x}"));
   std::vector<double> xs;
   for (const auto& s : expand(lin)) xs.push_back(s.space.at("x"));
   CHECK(xs == std::vector<double>{0, 0.25, 0.5, 0.75, 1});
 
-  Protocol log = loadText(tinyProtocol("  space:\n    x: {from: 0.01, to: 1, steps: 3, spacing: log}\n",
-                                       "{model: lambertian, albedo: x}"));
+  Protocol log =
+      loadText(tinyProtocol("  space:\n    x: {from: 0.01, to: 1, steps: 3, spacing: log}\n",
+                            "{model: lambertian, albedo: x}"));
   std::vector<double> ls;
   for (const auto& s : expand(log)) ls.push_back(s.space.at("x"));
   CHECK(ls == std::vector<double>{0.01, 0.1, 1});  // exact after 12-digit rounding
 
-  Protocol zip = loadText(tinyProtocol(
-      "  space:\n    a: [0.1, 0.2, 0.3]\n    b: [0.5, 0.6]\n    c: [0.7, 0.8, 0.9]\n    zip: [a, c]\n",
-      "{model: lambertian, albedo: [a, b, c]}"));
+  Protocol zip =
+      loadText(tinyProtocol("  space:\n    a: [0.1, 0.2, 0.3]\n    b: [0.5, 0.6]\n    c: [0.7, "
+                            "0.8, 0.9]\n    zip: [a, c]\n",
+                            "{model: lambertian, albedo: [a, b, c]}"));
   std::vector<StimulusSpec> z = expand(zip);
   REQUIRE(z.size() == 6);  // (a,c) zipped: 3 levels, crossed with b: 2 levels
   CHECK(z[0].space == std::map<std::string, double>{{"a", 0.1}, {"b", 0.5}, {"c", 0.7}});
@@ -208,7 +213,8 @@ TEST_CASE("ranges, log ranges, zip and points expand in the documented order", "
 TEST_CASE("definitions and expressions resolve per point", "[protocols][expand]") {
   Protocol p = loadText(tinyProtocol(
       "  space:\n    r: [0.25, 0.75]\n  define:\n    total: 0.9\n    half: total / 2\n",
-      "{model: hazy-gloss, alpha_n: 0.04, alpha_w: 0.04 + r / 10, k_n: r * total, k_w: half - r * total / 2}"));
+      "{model: hazy-gloss, alpha_n: 0.04, alpha_w: 0.04 + r / 10, k_n: r * total, k_w: half - r * "
+      "total / 2}"));
   auto s = expand(p);
   REQUIRE(s.size() == 2);
   CHECK(s[1].derived.at("half") == 0.45);
@@ -223,13 +229,23 @@ TEST_CASE("definitions and expressions resolve per point", "[protocols][expand]"
 TEST_CASE("text variables fill file names and kinds", "[protocols][expand]") {
   test::TempDir dir("apparatus-protocols");
   fs::create_directories(dir / "photos/masks");
-  for (const char* f : {"photos/pear.png", "photos/masks/pear.png", "photos/cup.png", "photos/masks/cup.png"})
+  for (const char* f :
+       {"photos/pear.png", "photos/masks/pear.png", "photos/cup.png", "photos/masks/cup.png"})
     test::writeText(dir / f, "x");
   std::string text =
-      "apparatus: 1\nname: photos\nstimuli:\n  space:\n    image: [pear, cup]\n    alpha: [-1, 0, 1]\n"
+      "apparatus: 1\n"
+      "name: photos\n"
+      "stimuli:\n"
+      "  space:\n"
+      "    image: [pear, cup]\n"
+      "    alpha: [-1, 0, 1]\n"
       "  source: {image: \"photos/${image}.png\", mask: \"photos/masks/${image}.png\"}\n"
-      "  manipulations:\n    - {kind: flow-warp, alpha: alpha, mask: alpha}\n"
-      "experiment:\n  task: 2afc\n  question: Which looks sharper?\n  pairs: {reference: {alpha: 0}}\n"
+      "  manipulations:\n"
+      "    - {kind: flow-warp, alpha: alpha, mask: alpha}\n"
+      "experiment:\n"
+      "  task: 2afc\n"
+      "  question: Which looks sharper?\n"
+      "  pairs: {reference: {alpha: 0}}\n"
       "  correct: {choose: lower, variable: alpha}\n";
   Protocol p = loadText(text, dir.path());
   auto s = expand(p);
@@ -246,7 +262,8 @@ TEST_CASE("text variables fill file names and kinds", "[protocols][expand]") {
   // A level whose file is missing is reported with the point it belongs to.
   fs::remove(dir / "photos/masks/cup.png");
   CHECK(problemsOf(text, dir.path()) ==
-        "7:48 protocol.file-not-found file 'photos/masks/cup.png' does not exist (at image = cup, alpha = -1)\n");
+        "7:48 protocol.file-not-found file 'photos/masks/cup.png' does not exist (at image = cup, "
+        "alpha = -1)\n");
 }
 
 TEST_CASE("files must stay inside the protocol's folder or assets/", "[protocols][paths]") {
@@ -256,17 +273,25 @@ TEST_CASE("files must stay inside the protocol's folder or assets/", "[protocols
   test::writeText(dir / "study/inside.obj", "v 0 0 0\n");
   fs::create_symlink(dir / "outside.obj", dir / "study/link.obj");
   auto mesh = [](const std::string& file) {
-    return "apparatus: 1\nname: m\nstimuli:\n  material: {model: lambertian}\n"
-           "  shape: {kind: mesh, file: " + file + "}\n  lighting: {kind: procedural, preset: sky}\n"
+    return "apparatus: 1\n"
+           "name: m\n"
+           "stimuli:\n"
+           "  material: {model: lambertian}\n"
+           "  shape: {kind: mesh, file: " +
+           file +
+           "}\n"
+           "  lighting: {kind: procedural, preset: sky}\n"
            "experiment: {task: rating, scales: [{name: a, left: b, right: c}]}\n";
   };
   std::string study = dir / "study";
   CHECK(problemsOf(mesh("inside.obj"), study) == "ok");
   CHECK(problemsOf(mesh("../outside.obj"), study) ==
-        "5:29 protocol.path-outside '../outside.obj' is outside the protocol's folder and the assets folder\n");
+        "5:29 protocol.path-outside '../outside.obj' is outside the protocol's folder and the "
+        "assets folder\n");
   // A symbolic link that leads outside is outside too.
   CHECK(problemsOf(mesh("link.obj"), study) ==
-        "5:29 protocol.path-outside 'link.obj' is outside the protocol's folder and the assets folder\n");
+        "5:29 protocol.path-outside 'link.obj' is outside the protocol's folder and the assets "
+        "folder\n");
   LoadOptions allow = testOptions();
   allow.allowOutsidePaths = true;
   Protocol p = loadFromString(mesh("../outside.obj"), "m.yaml", study, allow);
@@ -288,8 +313,8 @@ TEST_CASE("limits are checked before the work they bound", "[protocols][limits]"
     FAIL("a 1 MiB file loaded");
   } catch (const ProtocolError& e) {
     CHECK(e.diagnostics()[0].code == "protocol.too-large");
-    CHECK(e.diagnostics()[0].message ==
-          "the file is " + std::to_string(big.size()) + " bytes; a protocol may have at most 1048576 bytes");
+    CHECK(e.diagnostics()[0].message == "the file is " + std::to_string(big.size()) +
+                                            " bytes; a protocol may have at most 1048576 bytes");
   }
   // 250 000 values in one list exceed the node budget.
   std::string list = "    x: [0";
@@ -299,13 +324,15 @@ TEST_CASE("limits are checked before the work they bound", "[protocols][limits]"
   REQUIRE(huge.size() < kMaxFileBytes);
   std::string hugeProblem = problemsOf(huge);
   CHECK(hugeProblem.rfind("5:", 0) == 0);  // the line of the list, the column where it overflows
-  CHECK(hugeProblem.find(" protocol.too-large the file holds more than 200000 values\n") != std::string::npos);
+  CHECK(hugeProblem.find(" protocol.too-large the file holds more than 200000 values\n") !=
+        std::string::npos);
 
   // A space of exactly a million points is accepted (not expanded here); one more is not.
   auto space = [](int steps) {
-    return tinyProtocol("  space:\n    a: {from: 0, to: 1, steps: 1000}\n    b: {from: 0, to: 1, steps: " +
-                            std::to_string(steps) + "}\n",
-                        "{model: lambertian, albedo: [a, b, 0.5]}");
+    return tinyProtocol(
+        "  space:\n    a: {from: 0, to: 1, steps: 1000}\n    b: {from: 0, to: 1, steps: " +
+            std::to_string(steps) + "}\n",
+        "{model: lambertian, albedo: [a, b, 0.5]}");
   };
   auto start = std::chrono::steady_clock::now();
   Protocol million = loadText(space(1000));
@@ -313,7 +340,8 @@ TEST_CASE("limits are checked before the work they bound", "[protocols][limits]"
   CHECK(million.stimuli.space.size() == 1000000);
   WARN("validating a 1,000,000-point space took " << seconds << " s");
   CHECK(problemsOf(space(1001)) ==
-        "5:5 protocol.space-too-large the stimulus space has 1001000 points; at most 1000000 are allowed\n");
+        "5:5 protocol.space-too-large the stimulus space has 1001000 points; at most 1000000 are "
+        "allowed\n");
 }
 
 TEST_CASE("resolved parameters round-trip through JSON", "[protocols][json]") {
@@ -324,10 +352,12 @@ TEST_CASE("resolved parameters round-trip through JSON", "[protocols][json]") {
       CHECK(toJson(back).dump() == s.params["stimulus"].dump());
     }
   }
-  CHECK_THROWS_AS(stimulusParamsFromJson(nlohmann::json::parse(R"({"manipulations": 3})"), "x"), core::Error);
+  CHECK_THROWS_AS(stimulusParamsFromJson(nlohmann::json::parse(R"({"manipulations": 3})"), "x"),
+                  core::Error);
   // render.probe_table appears in the canonical form only when a protocol sets it, so the ids
   // of protocols that do not stay as they were.
-  Protocol every = load(sourcePath("tests/data/protocols/good/rendered-every-key.yaml"), testOptions());
+  Protocol every =
+      load(sourcePath("tests/data/protocols/good/rendered-every-key.yaml"), testOptions());
   for (const auto& s : expand(every)) {
     CHECK(s.params["stimulus"]["render"].value("probe_table", "") == "off");
     CHECK(toJson(stimulusParamsFromJson(s.params["stimulus"], s.id)).dump() ==

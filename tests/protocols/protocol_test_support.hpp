@@ -27,11 +27,14 @@ inline void writeText(const std::string& path, const std::string& text) {
 }
 
 // A small valid protocol to vary in tests: procedural light, so no files are needed.
-inline std::string tinyProtocol(const std::string& stimuliExtra = "", const std::string& material =
-                                    "{model: hazy-gloss, alpha_n: 0.04, alpha_w: 0.2, k_n: 0.5, k_w: 0.4}") {
+inline std::string tinyProtocol(
+    const std::string& stimuliExtra = "",
+    const std::string& material =
+        "{model: hazy-gloss, alpha_n: 0.04, alpha_w: 0.2, k_n: 0.5, k_w: 0.4}") {
   return "apparatus: 1\nname: tiny\nstimuli:\n" + stimuliExtra + "  material: " + material +
          "\n  shape: {kind: sphere}\n  lighting: {kind: procedural, preset: studio}\n"
-         "experiment:\n  task: rating\n  scales:\n    - {name: glossy, left: matte, right: glossy}\n";
+         "experiment:\n  task: rating\n  scales:\n    - {name: glossy, left: matte, right: "
+         "glossy}\n";
 }
 
 inline protocols::Protocol loadText(const std::string& text, const std::string& folder = ".") {

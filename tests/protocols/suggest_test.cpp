@@ -4,7 +4,8 @@
 
 using namespace apparatus::protocols;
 
-TEST_CASE("edit distance counts insertions, deletions, substitutions and swaps", "[protocols][suggest]") {
+TEST_CASE("edit distance counts insertions, deletions, substitutions and swaps",
+          "[protocols][suggest]") {
   CHECK(editDistance("", "") == 0);
   CHECK(editDistance("abc", "abc") == 0);
   CHECK(editDistance("alpha_w", "alpha_ww") == 1);

@@ -8,14 +8,17 @@ using namespace apparatus::protocols;
 
 namespace {
 
-std::optional<YamlNode> parse(const std::string& text, Diagnostics& d) { return parseYaml(text, "t.yaml", d); }
+std::optional<YamlNode> parse(const std::string& text, Diagnostics& d) {
+  return parseYaml(text, "t.yaml", d);
+}
 
 std::string firstProblem(const std::string& text) {
   Diagnostics d;
   auto root = parse(text, d);
   if (d.ok()) return "ok";
   const Diagnostic& x = d.items().front();
-  return std::to_string(x.loc.line) + ":" + std::to_string(x.loc.column) + " " + x.code + " " + x.message;
+  return std::to_string(x.loc.line) + ":" + std::to_string(x.loc.column) + " " + x.code + " " +
+         x.message;
 }
 
 }  // namespace
@@ -59,7 +62,8 @@ TEST_CASE("the nesting pre-scan measures flow and block structure", "[protocols]
   CHECK(prescanYaml("a: [[1]]\n", 64).estimatedDepth == 3);
   CHECK(prescanYaml("- - - x\n", 64).estimatedDepth == 3);
   // Brackets inside quotes, comments and block scalars are text, not structure.
-  CHECK(prescanYaml("a: '[[[['\nb: \"{{{{\" # [[[[\nc: |\n  [[[[[[\n  {{{{{\nd: 1\n", 64).estimatedDepth == 1);
+  CHECK(prescanYaml("a: '[[[['\nb: \"{{{{\" # [[[[\nc: |\n  [[[[[[\n  {{{{{\nd: 1\n", 64)
+            .estimatedDepth == 1);
   PrescanResult deep = prescanYaml("x: " + std::string(100, '[') + std::string(100, ']'), 64);
   CHECK_FALSE(deep.ok);
   CHECK(deep.code == "protocol.too-deep");
@@ -98,7 +102,8 @@ TEST_CASE("byte-level problems are reported with their position", "[protocols][y
   CHECK(firstProblem(std::string("a: 1\nb: x\0y\n", 12)) ==
         "2:5 protocol.binary the file contains a NUL byte: it is not a text file");
   CHECK(firstProblem("a: \xff\n") == "1:4 protocol.encoding invalid UTF-8 (byte 0xff)");
-  CHECK(firstProblem("a: \xc0\xaf\n") == "1:4 protocol.encoding invalid UTF-8 (byte 0xc0)");  // overlong
+  CHECK(firstProblem("a: \xc0\xaf\n") ==
+        "1:4 protocol.encoding invalid UTF-8 (byte 0xc0)");  // overlong
   CHECK(firstProblem("a:\n\tb: 1\n") == "2:1 protocol.tab-indent a tab is used for indentation");
   CHECK(firstProblem("a: |\n  x\n  \ty\nb: [1,\n\t2]\n") == "ok");  // tabs in text and brackets
   CHECK(firstProblem("a: \"caf\xc3\xa9\"  # UTF-8 is fine\n") == "ok");

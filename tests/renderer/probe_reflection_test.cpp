@@ -19,7 +19,8 @@ using core::Vec3;
 namespace {
 
 EnvironmentLight venice() {
-  return EnvironmentLight::load(std::string(APPARATUS_SOURCE_DIR) + "/assets/envmaps/venice.exr", 1);
+  return EnvironmentLight::load(std::string(APPARATUS_SOURCE_DIR) + "/assets/envmaps/venice.exr",
+                                1);
 }
 
 // Venice at 64 x 32: tables build in a fraction of the time.

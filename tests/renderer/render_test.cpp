@@ -755,8 +755,10 @@ TEST_CASE("the probe reflection table changes the noise of a render, not its mea
   checkSameMeanLessNoise(plain, table, 500);
 }
 
-TEST_CASE("with the probe table, a first pass on clear sides shares its light samples and the mean is unchanged",
-          "[renderer][render][probe-table]") {
+TEST_CASE(
+    "with the probe table, a first pass on clear sides shares its light samples and the mean is "
+    "unchanged",
+    "[renderer][render][probe-table]") {
   // At 64^2 and 256 spp the first pass traces enough camera samples per triangle for the
   // clear sides, and with the table and a noise target a first vertex on a clear side draws a
   // light sample in a quarter of its first pass's samples (here all 256 are the first pass:
@@ -798,7 +800,8 @@ TEST_CASE("with the probe table, a first pass on clear sides shares its light sa
   RenderSettings small = fixedSppSettings(24, 16);
   small.probeTable = ProbeTable::On;
   small.noiseTarget = 0.5;
-  REQUIRE(double(small.width) * small.height * small.minSpp < 32.0 * renderer.geometry().triangleCount());
+  REQUIRE(double(small.width) * small.height * small.minSpp <
+          32.0 * renderer.geometry().triangleCount());
   checkSameImages(renderer.renderFrame(0, small), Renderer(scene).renderFrame(0, small));
 }
 
@@ -869,7 +872,8 @@ TEST_CASE("pixels next to the silhouette go on when their first samples all hit"
       const std::size_t p = std::size_t(y) * 64 + std::size_t(x);
       ++pixels;
       stoppedFirst += adaptive.spp[p] == 16;
-      const double sd = std::max(0.05, std::hypot(double(adaptive.noise[p]), double(fixed.noise[p])));
+      const double sd =
+          std::max(0.05, std::hypot(double(adaptive.noise[p]), double(fixed.noise[p])));
       for (int c = 0; c < 3; ++c) {
         const double d = 255 * (a.display.apply(adaptive.rgb[3 * p + std::size_t(c)]) -
                                 a.display.apply(fixed.rgb[3 * p + std::size_t(c)]));

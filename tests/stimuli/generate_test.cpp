@@ -47,7 +47,8 @@ nlohmann::json manifestWithoutTiming(const fs::path& dir) {
 
 }  // namespace
 
-TEST_CASE("generating twice gives identical bytes and the second run makes nothing", "[stimuli][generate]") {
+TEST_CASE("generating twice gives identical bytes and the second run makes nothing",
+          "[stimuli][generate]") {
   test::TempDir dir;
   auto protocol = tinyProtocol(dir);
   stimuli::GenerateOptions options;
@@ -93,7 +94,8 @@ TEST_CASE("generating twice gives identical bytes and the second run makes nothi
   CHECK(manifestWithoutTiming(single.outDir) == manifestWithoutTiming(options.outDir));
 }
 
-TEST_CASE("a missing or altered file re-makes only its stimulus; verify reports it", "[stimuli][generate]") {
+TEST_CASE("a missing or altered file re-makes only its stimulus; verify reports it",
+          "[stimuli][generate]") {
   test::TempDir dir;
   auto protocol = tinyProtocol(dir);
   stimuli::GenerateOptions options;
@@ -162,7 +164,8 @@ TEST_CASE("sharded generation merged equals the unsharded set", "[stimuli][gener
   CHECK_THROWS_AS(stimuli::mergeSets(dir / "merged2", {shards[0], foreign.outDir}), core::Error);
 }
 
-TEST_CASE("a killed generation leaves a manifest of complete stimuli only", "[stimuli][generate][kill]") {
+TEST_CASE("a killed generation leaves a manifest of complete stimuli only",
+          "[stimuli][generate][kill]") {
   test::TempDir dir;
   core::writeFileAtomic(dir / "tiny.yaml", test::kTinySetProtocol);
   const std::string out = dir / "set";
@@ -174,8 +177,8 @@ TEST_CASE("a killed generation leaves a manifest of complete stimuli only", "[st
       int devnull = ::open("/dev/null", O_WRONLY);
       ::dup2(devnull, 1);
       ::dup2(devnull, 2);
-      ::execl(APPARATUS_BINARY, APPARATUS_BINARY, "generate", (dir / "tiny.yaml").c_str(), "--out", out.c_str(),
-              "--threads", "1", (char*)nullptr);
+      ::execl(APPARATUS_BINARY, APPARATUS_BINARY, "generate", (dir / "tiny.yaml").c_str(), "--out",
+              out.c_str(), "--threads", "1", (char*)nullptr);
       _exit(127);
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(150 + 170 * attempt));
@@ -199,8 +202,9 @@ TEST_CASE("a killed generation leaves a manifest of complete stimuli only", "[st
     CHECK(e.path().filename().string().find(".tmp-") == std::string::npos);
 }
 
-TEST_CASE("a run removes the temporaries a killed run left beside the manifest, not a live writer's",
-          "[stimuli][generate][kill]") {
+TEST_CASE(
+    "a run removes the temporaries a killed run left beside the manifest, not a live writer's",
+    "[stimuli][generate][kill]") {
   // What the kill test above meets only when a kill lands while the manifest or the contact
   // sheet is being written.
   test::TempDir dir;
@@ -239,9 +243,11 @@ TEST_CASE("an output folder that cannot be created is a clear error", "[stimuli]
   }
 }
 
-TEST_CASE("shards are balanced and keep the stimuli of one render together", "[stimuli][generate][shard]") {
+TEST_CASE("shards are balanced and keep the stimuli of one render together",
+          "[stimuli][generate][shard]") {
   // 25 materials, each its own render: 25 shards get one each, 4 shards six or seven.
-  const auto hazy = protocols::expand(protocols::load(fs::path(APPARATUS_SOURCE_DIR) / "protocols/hazy-gloss-rating.yaml"));
+  const auto hazy = protocols::expand(
+      protocols::load(fs::path(APPARATUS_SOURCE_DIR) / "protocols/hazy-gloss-rating.yaml"));
   REQUIRE(hazy.size() == 25);
   for (int n : {25, 4}) {
     std::map<int, int> count;
@@ -251,7 +257,8 @@ TEST_CASE("shards are balanced and keep the stimuli of one render together", "[s
     for (const auto& [shard, c] : count) CHECK((c == 25 / n || c == 25 / n + 1));
   }
   // 4 objects x 13 warps share 4 renders: 4 shards make one object each.
-  const auto warp = protocols::expand(protocols::load(fs::path(APPARATUS_SOURCE_DIR) / "protocols/warp-sharpness-2afc.yaml"));
+  const auto warp = protocols::expand(
+      protocols::load(fs::path(APPARATUS_SOURCE_DIR) / "protocols/warp-sharpness-2afc.yaml"));
   REQUIRE(warp.size() == 52);
   const std::vector<int> shardOf = stimuli::assignShards(warp, 4, false);
   std::map<double, std::set<int>> shardsOfObject;
@@ -271,12 +278,16 @@ TEST_CASE("shards are balanced and keep the stimuli of one render together", "[s
 TEST_CASE("render.probe_table reaches the renderer's settings", "[stimuli][render]") {
   protocols::RenderSpec spec;
   const renderer::DisplayTransform display;
-  CHECK(stimuli::makeRenderSettings(spec, display, 1, false).probeTable == renderer::ProbeTable::Auto);
+  CHECK(stimuli::makeRenderSettings(spec, display, 1, false).probeTable ==
+        renderer::ProbeTable::Auto);
   spec.probeTable = protocols::ProbeTableUse::On;
-  CHECK(stimuli::makeRenderSettings(spec, display, 1, false).probeTable == renderer::ProbeTable::On);
+  CHECK(stimuli::makeRenderSettings(spec, display, 1, false).probeTable ==
+        renderer::ProbeTable::On);
   spec.probeTable = protocols::ProbeTableUse::Off;
-  CHECK(stimuli::makeRenderSettings(spec, display, 1, false).probeTable == renderer::ProbeTable::Off);
-  CHECK(stimuli::makeRenderSettings(spec, display, 1, true).probeTable == renderer::ProbeTable::Off);
+  CHECK(stimuli::makeRenderSettings(spec, display, 1, false).probeTable ==
+        renderer::ProbeTable::Off);
+  CHECK(stimuli::makeRenderSettings(spec, display, 1, true).probeTable ==
+        renderer::ProbeTable::Off);
 }
 
 TEST_CASE("the display's background reaches the renderer as what noise is measured over",

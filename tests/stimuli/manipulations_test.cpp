@@ -87,7 +87,8 @@ TEST_CASE("halo gain recombines the central and halo layers", "[stimuli][manipul
   CHECK(errorCode(plain, haloGain(2)) == "halo-gain.missing-layers");
 }
 
-TEST_CASE("the surface-flow noise pattern is seeded, spans [0, 1] and tiles", "[stimuli][manipulations]") {
+TEST_CASE("the surface-flow noise pattern is seeded, spans [0, 1] and tiles",
+          "[stimuli][manipulations]") {
   core::Image a = stimuli::surfaceFlowNoise(64, 48, 0.125, 11);
   core::Image b = stimuli::surfaceFlowNoise(64, 48, 0.125, 11);
   core::Image c = stimuli::surfaceFlowNoise(64, 48, 0.125, 12);
@@ -106,13 +107,15 @@ TEST_CASE("the surface-flow noise pattern is seeded, spans [0, 1] and tiles", "[
   CHECK(seam < 0.1 * 48);
 }
 
-TEST_CASE("surface flows deform a pattern over the object and leave the rest alone", "[stimuli][manipulations]") {
+TEST_CASE("surface flows deform a pattern over the object and leave the rest alone",
+          "[stimuli][manipulations]") {
   core::Image image = sphereRender(48);
   for (auto op : {p::SurfaceFlowOperator::FirstOrder, p::SurfaceFlowOperator::SecondOrder}) {
     INFO(p::toString(op));
     core::Image identity = stimuli::applyManipulations(image, {surfaceFlow(op, 0.0)}, 5);
     core::Image deformed = stimuli::applyManipulations(image, {surfaceFlow(op, 4.0)}, 5);
-    core::Image pattern = stimuli::surfaceFlowNoise(48, 48, 0.25, core::deriveSeed(5, "surface-flow/pattern"));
+    core::Image pattern =
+        stimuli::surfaceFlowNoise(48, 48, 0.25, core::deriveSeed(5, "surface-flow/pattern"));
     // Magnitude 0: the pattern itself, scaled to the object's mean luminance, on the object.
     double objectMean = 0, patternMean = 0, n = 0;
     for (std::size_t i = 0; i < image.pixelCount(); ++i) {
@@ -129,7 +132,8 @@ TEST_CASE("surface flows deform a pattern over the object and leave the rest alo
         REQUIRE(identity.channel("R")[i] == image.channel("R")[i]);
         REQUIRE(deformed.channel("R")[i] == image.channel("R")[i]);
       } else {
-        REQUIRE(identity.channel("R")[i] == Approx(scale * pattern.channel("R")[i]).epsilon(1e-3).margin(1e-4));
+        REQUIRE(identity.channel("R")[i] ==
+                Approx(scale * pattern.channel("R")[i]).epsilon(1e-3).margin(1e-4));
         if (std::abs(deformed.channel("R")[i] - identity.channel("R")[i]) > 1e-3) ++changed;
       }
     }
@@ -137,11 +141,14 @@ TEST_CASE("surface flows deform a pattern over the object and leave the rest alo
   }
   // External images have no buffers.
   core::Image plain = image.selectChannels({"R", "G", "B", "A"});
-  CHECK(errorCode(plain, surfaceFlow(p::SurfaceFlowOperator::FirstOrder, 5)) == "surface-flow.missing-buffer");
-  CHECK(errorCode(plain, surfaceFlow(p::SurfaceFlowOperator::SecondOrder, 1)) == "surface-flow.missing-buffer");
+  CHECK(errorCode(plain, surfaceFlow(p::SurfaceFlowOperator::FirstOrder, 5)) ==
+        "surface-flow.missing-buffer");
+  CHECK(errorCode(plain, surfaceFlow(p::SurfaceFlowOperator::SecondOrder, 1)) ==
+        "surface-flow.missing-buffer");
 }
 
-TEST_CASE("a generated set applies halo gain and surface flows to its renders", "[stimuli][manipulations]") {
+TEST_CASE("a generated set applies halo gain and surface flows to its renders",
+          "[stimuli][manipulations]") {
   test::TempDir dir;
   core::writeFileAtomic(dir / "edits.yaml", R"(apparatus: 1
 name: tiny-edits

@@ -66,9 +66,9 @@ void checkFoldFree(const core::Image& image, const core::Image* mask, double gam
 }
 
 // compressionIndex of the warped images at alpha = -1 and +1, relative to the input.
-std::pair<double, double> sharpnessChanges(const core::Image& image, const core::Image* mask,
-                                           const Plane* region, double gamma,
-                                           FlowEstimator estimator = FlowEstimator::StructureTensor) {
+std::pair<double, double> sharpnessChanges(
+    const core::Image& image, const core::Image* mask, const Plane* region, double gamma,
+    FlowEstimator estimator = FlowEstimator::StructureTensor) {
   const double before = compressionIndex(image, region);
   double change[2];
   int k = 0;

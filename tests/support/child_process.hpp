@@ -54,7 +54,8 @@ class Child {
         rlimit limit{rlim_t(options.fileSizeLimit), rlim_t(options.fileSizeLimit)};
         if (::setrlimit(RLIMIT_FSIZE, &limit) != 0) _exit(125);
       }
-      if (options.uid >= 0 && (::setgid(gid_t(options.uid)) != 0 || ::setuid(uid_t(options.uid)) != 0))
+      if (options.uid >= 0 &&
+          (::setgid(gid_t(options.uid)) != 0 || ::setuid(uid_t(options.uid)) != 0))
         _exit(125);
       test::execOrExit(APPARATUS_BINARY, args);
     }
@@ -111,7 +112,8 @@ class Child {
   mutable int m_status = 0;
 };
 
-inline CommandResult runChild(const std::vector<std::string>& args, const ChildOptions& options = {}) {
+inline CommandResult runChild(const std::vector<std::string>& args,
+                              const ChildOptions& options = {}) {
   Child child(args, options);
   return child.finish();
 }

@@ -85,7 +85,8 @@ void scanline(const char* file, int w, int h, Imf::Compression compression,
   Imf::Header header(window, window);
   header.compression() = compression;
   header.lineOrder() = order;
-  for (std::size_t c = 0; c < names.size(); ++c) header.channels().insert(names[c], Imf::Channel(types[c]));
+  for (std::size_t c = 0; c < names.size(); ++c)
+    header.channels().insert(names[c], Imf::Channel(types[c]));
   if (attributes) {
     header.insert("apparatus:stimulus", Imf::StringAttribute("hazy-gloss-0001"));
     header.insert("apparatus:params", Imf::StringAttribute("{\"alpha_w\": 0.1125}"));
@@ -109,7 +110,8 @@ void tiled(const char* file, int w, int h, Imf::LevelMode mode, Imf::Compression
       if (mode == Imf::MIPMAP_LEVELS && lx != ly) continue;
       const Imath::Box2i window = out.dataWindowForLevel(lx, ly);
       Planes planes;
-      out.setFrameBuffer(frameBuffer(window, {"R", "G", "B"}, {Imf::HALF, Imf::HALF, Imf::HALF}, planes));
+      out.setFrameBuffer(
+          frameBuffer(window, {"R", "G", "B"}, {Imf::HALF, Imf::HALF, Imf::HALF}, planes));
       out.writeTiles(0, out.numXTiles(lx) - 1, 0, out.numYTiles(ly) - 1, lx, ly);
     }
 }
@@ -144,8 +146,8 @@ void deep(const char* file) {
   Imf::DeepFrameBuffer fb;
   fb.insertSampleCountSlice(Imf::Slice(Imf::UINT, reinterpret_cast<char*>(counts.data()),
                                        sizeof(unsigned), sizeof(unsigned) * w));
-  fb.insert("Z", Imf::DeepSlice(Imf::FLOAT, reinterpret_cast<char*>(pointers.data()), sizeof(float*),
-                                sizeof(float*) * w, sizeof(float)));
+  fb.insert("Z", Imf::DeepSlice(Imf::FLOAT, reinterpret_cast<char*>(pointers.data()),
+                                sizeof(float*), sizeof(float*) * w, sizeof(float)));
   Imf::DeepScanLineOutputFile out(file, header);
   out.setFrameBuffer(fb);
   out.writePixels(h);
@@ -159,7 +161,8 @@ void subsampled(const char* file) {
   header.channels().insert("RY", Imf::Channel(Imf::HALF, 2, 2));
   std::vector<half> y(w * h, half(0.5f)), ry((w / 2) * (h / 2), half(0.1f));
   Imf::FrameBuffer fb;
-  fb.insert("Y", Imf::Slice(Imf::HALF, reinterpret_cast<char*>(y.data()), sizeof(half), sizeof(half) * w));
+  fb.insert("Y", Imf::Slice(Imf::HALF, reinterpret_cast<char*>(y.data()), sizeof(half),
+                            sizeof(half) * w));
   fb.insert("RY", Imf::Slice(Imf::HALF, reinterpret_cast<char*>(ry.data()), sizeof(half),
                              sizeof(half) * (w / 2), 2, 2));
   Imf::OutputFile out(file, header);
