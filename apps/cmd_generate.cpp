@@ -2,9 +2,12 @@
 #include "apps/commands.hpp"
 #include "core/error.hpp"
 #include "protocols/protocol.hpp"
+#include "renderer/probe_table_cache.hpp"
 #include "stimuli/generate.hpp"
 
 #include <fmt/format.h>
+
+#include <string>
 
 #include <memory>
 
@@ -67,6 +70,7 @@ void addGenerateCommand(CLI::App& app) {
     options.threads = o->threads;
     options.contactSheet = !o->noSheet;
     if (!o->shard.empty()) options.shard = parseShard(o->shard);
+    const auto cacheBefore = renderer::probe_table_cache::stats();
     stimuli::GenerateReport r = stimuli::generateSet(protocol, options);
     fmt::print("{}: {} stimuli{}: {} made ({} frames), {} already complete, in {:.1f} s\n",
                protocol.name, r.stimuli,
@@ -75,6 +79,9 @@ void addGenerateCommand(CLI::App& app) {
                    : "",
                r.made, r.frames, r.kept, r.seconds);
     fmt::print("exposure {:.6g}\n", r.exposure);
+    if (const std::string tables = renderer::probe_table_cache::describeSince(cacheBefore);
+        !tables.empty())
+      fmt::print("probe tables: {}\n", tables);
     fmt::print("manifest: {}\n", r.manifest.string());
     if (!r.contactSheet.empty()) fmt::print("contact sheet: {}\n", r.contactSheet.string());
     if (!r.stale.empty())

@@ -8,10 +8,12 @@
 #include "stimuli/generate.hpp"
 #include "stimuli/scene_mapping.hpp"
 #include "stimuli/synthesize.hpp"
+#include "renderer/probe_table_cache.hpp"
 #include "renderer/render.hpp"
 
 #include <fmt/format.h>
 
+#include <chrono>
 #include <filesystem>
 #include <memory>
 
@@ -19,7 +21,7 @@ namespace apparatus::apps {
 
 void addRenderCommand(CLI::App& app) {
   struct Options {
-    std::string protocol, stimulus, out, size;
+    std::string protocol, stimulus, out, size, probeTable;
     int frame = 0, spp = 0, threads = 0;
     bool allowOutside = false;
   };
@@ -36,6 +38,9 @@ void addRenderCommand(CLI::App& app) {
   cmd->add_option("--spp", o->spp, "Fixed samples per pixel instead of the noise target")
       ->check(CLI::Range(1, 1 << 20));
   cmd->add_option("--threads", o->threads, "Render threads (default: all cores)");
+  cmd->add_option("--probe-table", o->probeTable,
+                  "Override the protocol's render.probe_table: auto, on or off")
+      ->check(CLI::IsMember({"auto", "on", "off"}));
   cmd->add_flag("--allow-outside-paths", o->allowOutside,
                 "Let the protocol name files outside its folder and assets/");
   cmd->footer(
@@ -86,6 +91,10 @@ void addRenderCommand(CLI::App& app) {
       rs.noiseTarget = 0;
       rs.minSpp = rs.maxSpp = o->spp;
     }
+    if (!o->probeTable.empty())
+      rs.probeTable = o->probeTable == "on"    ? renderer::ProbeTable::On
+                      : o->probeTable == "off" ? renderer::ProbeTable::Off
+                                               : renderer::ProbeTable::Auto;
     rs.threads = o->threads;
     rs.progressLabel = "render " + spec->id;
     renderer::Renderer renderer(stimuli::makeScene(params));
@@ -93,6 +102,14 @@ void addRenderCommand(CLI::App& app) {
       throw core::Error("cli.frame",
                         fmt::format("stimulus {} has {} frames", spec->id,
                                     renderer::animationFrameCount(renderer.scene().animation)));
+    // The set-up (the probe's reflection tables above all) is timed apart from the frame: it is
+    // paid once per material, and read from the disk cache by later runs.
+    renderer::validateSettings(rs);
+    const auto cacheBefore = renderer::probe_table_cache::stats();
+    const auto setupStart = std::chrono::steady_clock::now();
+    renderer.prepareFor(rs);
+    const double setupSeconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - setupStart).count();
     renderer::Film film = renderer.renderFrame(o->frame, rs);
     core::Image image =
         stimuli::applyManipulations(film.toImage(), params.manipulations, protocol.seed);
@@ -106,9 +123,21 @@ void addRenderCommand(CLI::App& app) {
     pngOptions.encodeSrgb = false;
     pngOptions.tagSrgb = true;
     core::writePng(png, stimuli::toneMap(image, display), pngOptions);
-    fmt::print("{}: {} x {}, {:.1f} spp mean, noise {:.2f} code values, {:.1f} s\n", out.string(),
-               film.width, film.height, film.stats.sppMean, film.stats.noiseMax,
-               film.stats.seconds);
+    if (const std::string tables = renderer::probe_table_cache::describeSince(cacheBefore);
+        !tables.empty())
+      fmt::print("probe tables: {}\n", tables);
+    renderer::RenderSettings withTable = rs;
+    withTable.probeTable = renderer::ProbeTable::On;
+    if (rs.probeTable == renderer::ProbeTable::Auto && !renderer.usesProbeTable(rs) &&
+        renderer.usesProbeTable(withTable))
+      fmt::print(
+          "probe tables: not used at this size (auto needs a first pass of 2^20 samples, 256 x 256 "
+          "at 16 spp); --probe-table on uses them, built once (a few CPU seconds a lobe), then "
+          "read from the disk cache\n");
+    fmt::print("{}: {} x {}, {:.1f} spp mean, noise {:.2f} code values, {:.1f} s (set-up {:.1f} s)"
+               "\n",
+               out.string(), film.width, film.height, film.stats.sppMean, film.stats.noiseMax,
+               film.stats.seconds, setupSeconds);
     fmt::print("{}\n", png.string());
   });
 }

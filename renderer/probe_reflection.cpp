@@ -260,6 +260,7 @@ ProbeReflection::ProbeReflection(const EnvironmentLight& env, const Vec3& wo,
       (*table)[std::size_t(node)] = values[std::size_t(node) * m_lobeCount + l];
     m_tables[std::size_t(l)] = table;
     g_cache[keys[l]] = table;
+    probe_table_cache::countBuilt();
     probe_table_cache::store(keys[l], *table);
   }
   trimCache();

@@ -231,6 +231,36 @@ void countLoaded() {
   ++g_stats.loaded;
 }
 
+void countBuilt() {
+  std::lock_guard lock(g_mutex);
+  ++g_stats.built;
+}
+
+std::string describeSince(const Stats& before) {
+  const Stats now = stats();
+  const std::uint64_t loaded = now.loaded - before.loaded, built = now.built - before.built,
+                      stored = now.stored - before.stored,
+                      rejected = now.rejected - before.rejected,
+                      failed = now.storeFailures - before.storeFailures;
+  if (loaded == 0 && built == 0) return {};
+  std::vector<std::string> parts;
+  if (loaded > 0) parts.push_back(fmt::format("{} read from the disk cache", loaded));
+  if (built > 0) {
+    std::string b = fmt::format("{} built", built);
+    if (rejected > 0)
+      b += fmt::format(" ({} of them found damaged or different on disk)", rejected);
+    const auto dir = directory();
+    if (!dir)
+      b += " (the disk cache is off: APPARATUS_CACHE_DIR)";
+    else if (stored > 0)
+      b += fmt::format(", kept in {} for later runs", dir->string());
+    if (dir && failed > 0)
+      b += fmt::format("; {} could not be kept in {} (see the warning)", failed, dir->string());
+    parts.push_back(std::move(b));
+  }
+  return fmt::format("{}", fmt::join(parts, "; "));
+}
+
 void store(const std::string& key, std::span<const Rgb> values) {
   const auto dir = directory();
   if (!dir) return;

@@ -80,8 +80,14 @@ void reject(const std::string& key, const std::string& why);
 // failing the recomputation check).
 struct Stats {
   std::uint64_t loaded = 0, stored = 0, rejected = 0, storeFailures = 0;
+  std::uint64_t built = 0;  // tables computed (whether or not they could be stored)
 };
 Stats stats();
 void countLoaded();
+void countBuilt();
+// One line for the user on what the cache did since `before` (a stats() taken earlier): "3 read
+// from the disk cache", "3 built, kept in DIR for later runs", ...; empty when no table was
+// loaded or built.
+std::string describeSince(const Stats& before);
 
 }  // namespace apparatus::renderer::probe_table_cache

@@ -142,6 +142,10 @@ TEST_CASE("tables come back from the disk cache to the bit, and bad files are re
   const cache::Stats s1 = cache::stats();
   CHECK(s1.stored - s0.stored == std::uint64_t(lobes));
   CHECK(s1.loaded == s0.loaded);
+  CHECK(s1.built - s0.built == std::uint64_t(lobes));
+  CHECK(cache::describeSince(s0) ==
+        "3 built, kept in " + tables.string() + " for later runs");
+  CHECK(cache::describeSince(s1).empty());
   const std::vector<fs::path> files = tableFiles(tables);
   REQUIRE(files.size() == std::size_t(lobes));
 
@@ -152,6 +156,8 @@ TEST_CASE("tables come back from the disk cache to the bit, and bad files are re
     CHECK(s2.loaded - s1.loaded == std::uint64_t(lobes));
     CHECK(s2.stored == s1.stored);
     CHECK(s2.rejected == s1.rejected);
+    CHECK(s2.built == s1.built);
+    CHECK(cache::describeSince(s1) == "3 read from the disk cache");
     CHECK(sameBits(tablesOf(t), built));
   }
 
@@ -182,6 +188,9 @@ TEST_CASE("tables come back from the disk cache to the bit, and bad files are re
     CHECK(s2.rejected - s1.rejected == 1);
     CHECK(s2.loaded - s1.loaded == std::uint64_t(lobes - 1));
     CHECK(s2.stored - s1.stored == 1);
+    CHECK(cache::describeSince(s1) ==
+          "2 read from the disk cache; 1 built (1 of them found damaged or different on disk), "
+          "kept in " + tables.string() + " for later runs");
     CHECK(sameBits(tablesOf(t), built));
     std::string why;
     CHECK(cache::decode(core::readFile(files[0]), &why));
@@ -235,10 +244,14 @@ TEST_CASE("a cache folder that cannot be made costs the tables, not the table",
   const cache::Stats s1 = cache::stats();
   CHECK(s1.storeFailures - s0.storeFailures == 3);
   CHECK(s1.stored == s0.stored);
+  CHECK(cache::describeSince(s0) == "3 built; 3 could not be kept in " +
+                                        (blocker / "cache" / "probe-tables").string() +
+                                        " (see the warning)");
 
   cache::setDirectory(std::nullopt);
   ProbeReflection::clearCache();
   ProbeReflection t(env, Vec3{0, 0, 1}, *m.wardLobes());
   CHECK(sameBits(tablesOf(t), withFailure));
   CHECK(cache::stats().storeFailures == s1.storeFailures);  // off: nothing is tried
+  CHECK(cache::describeSince(s1) == "3 built (the disk cache is off: APPARATUS_CACHE_DIR)");
 }
