@@ -8,7 +8,9 @@
 //  3. Equal-noise comparison with Blender Cycles (skipped when `blender` is not installed):
 //     the same mesh exported as OBJ, the same probe and camera, Cycles' closest material (two
 //     Beckmann glossy lobes); for each renderer the time at which the RMSE against its own
-//     converged reference reaches 1 % of the mean object radiance.
+//     converged reference reaches 1 % of the mean object radiance. apparatus renders every
+//     count with the probe table, built beforehand; the table's first build is timed apart and
+//     the ratio given with it counted in too.
 //  4. The whole hazy-gloss study set as shipped (protocols/hazy-gloss-rating.yaml: 25 stimuli x
 //     48 frames at 512^2, its camera, exposure and noise target): the set-up of every stimulus,
 //     and one frame of each stimulus (--study-frames N: of N spread over the set), extrapolated
@@ -413,6 +415,10 @@ void cyclesComparison(const Renderer& renderer, const Options& o) {
   s.threads = o.threads;
   s.filter = PixelFilter::Box;  // as the Cycles script sets
   s.outputs = {false, false, false, false};
+  // Every count with the probe table, as its reference: Auto would leave it out below 2^20
+  // first-pass samples (16 spp at 256^2), and the curve would then join two estimators, with a
+  // step between them that the 1 % crossing is interpolated across.
+  s.probeTable = ProbeTable::On;
   auto ourSeries = [&](Series& series, const Planes* reference) {
     for (int spp : spps) {
       s.minSpp = s.maxSpp = spp;
@@ -493,6 +499,20 @@ void cyclesComparison(const Renderer& renderer, const Options& o) {
       tOurs, cOurs, sppOurs, tCycles, cCycles, sppCycles);
   fmt::print("   Cycles / apparatus: {:.2f} in wall time, {:.2f} in CPU time   (goal >= 3)\n",
              tCycles / tOurs, cCycles / cOurs);
+  {
+    // The renders above reuse the probe table built for section 2. One image from scratch also
+    // pays its first build (shared by every later frame and stimulus, and kept on disk).
+    ProbeReflection::clearCache();
+    const probe_table_cache::LoadsSuspended build;
+    Renderer fresh(renderer.scene());
+    const double t0 = now(), c0 = cpuNow();
+    fresh.prepareFor(s);
+    const double t = now() - t0, c = cpuNow() - c0;
+    fmt::print(
+        "   the probe table's first build for this material and view: {:.2f} s ({:.2f} CPU-s);"
+        " counted in, Cycles / apparatus is {:.2f} in wall time, {:.2f} in CPU time\n",
+        t, c, tCycles / (tOurs + t), cCycles / (cOurs + c));
+  }
   double meanOurs = 0, meanCycles = 0;
   int n = 0;
   for (std::size_t p = 0; p < ourReference.alpha.size(); ++p)
