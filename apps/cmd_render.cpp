@@ -14,6 +14,7 @@
 #include <fmt/format.h>
 
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <memory>
 
@@ -129,11 +130,15 @@ void addRenderCommand(CLI::App& app) {
     renderer::RenderSettings withTable = rs;
     withTable.probeTable = renderer::ProbeTable::On;
     if (rs.probeTable == renderer::ProbeTable::Auto && !renderer.usesProbeTable(rs) &&
-        renderer.usesProbeTable(withTable))
+        renderer.usesProbeTable(withTable)) {
+      const auto bar = renderer::Renderer::kAutoProbeTableSamples;
+      const auto side = std::lround(std::sqrt(double(bar) / 16));
       fmt::print(
-          "probe tables: not used at this size (auto needs a first pass of 2^20 samples, 256 x 256 "
-          "at 16 spp); --probe-table on uses them, built once (a few CPU seconds a lobe), then "
-          "read from the disk cache\n");
+          "probe tables: not used at this size (auto needs a first pass of {} samples, {} x {} at "
+          "16 spp); --probe-table on uses them, built once (a few CPU seconds a lobe), then read "
+          "from the disk cache\n",
+          bar, side, side);
+    }
     fmt::print("{}: {} x {}, {:.1f} spp mean, noise {:.2f} code values, {:.1f} s (set-up {:.1f} s)"
                "\n",
                out.string(), film.width, film.height, film.stats.sppMean, film.stats.noiseMax,

@@ -1023,7 +1023,8 @@ bool Renderer::usesProbeTable(const RenderSettings& settings) const {
 
 bool Renderer::settingsCallForProbeTable(const RenderSettings& settings) {
   if (settings.probeTable != ProbeTable::Auto) return settings.probeTable == ProbeTable::On;
-  return double(settings.width) * settings.height * firstSamples(settings) >= double(1 << 20);
+  return double(settings.width) * settings.height * firstSamples(settings) >=
+         double(kAutoProbeTableSamples);
 }
 
 const ProbeReflection* Renderer::probeTable(const RenderSettings& settings) const {

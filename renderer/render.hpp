@@ -19,6 +19,7 @@
 #include "renderer/render_settings.hpp"
 #include "renderer/scene.hpp"
 
+#include <cstdint>
 #include <memory>
 #include <mutex>
 
@@ -45,6 +46,8 @@ class Renderer {
   // 256 x 256 frame of 16 spp: about where one frame without the table costs what the table's
   // three lobes take to build, 3 to 5 CPU seconds each, shared by all frames and kept on disk).
   bool usesProbeTable(const RenderSettings& settings) const;
+  // Auto's bar: the camera samples of a frame's first pass from which it uses the table.
+  static constexpr std::uint64_t kAutoProbeTableSamples = std::uint64_t(1) << 20;
   // The part of that rule that depends on the settings alone: On, or Auto with a large enough
   // first pass.
   static bool settingsCallForProbeTable(const RenderSettings& settings);
