@@ -54,6 +54,20 @@ Distribution1D::Sample Distribution1D::sampleTable(const CdfTable& table, double
   std::size_t lo = table.guide[j], hi = j + 1 < n ? std::size_t(table.guide[j + 1]) + 1 : n - 1;
   hi = std::min(hi, n - 1);
   // Invariant: the answer i (the first with i + 1 == n or cdf[i + 1] > u) lies in [lo, hi].
+  // Most searches span a few cells (1.6 to 1.8 halvings on the shipped probes), where a
+  // branch per halving is a coin toss for the branch predictor: there the answer is counted
+  // instead, lo plus the cells in [lo, hi) that end at or below u (the CDF does not decrease,
+  // so they are the first ones), the same cell the halving finds. The last cell's end, 1, is
+  // above every u, so no read leaves the table.
+  if (hi - lo <= 4) {
+    const float* c = cdf + lo + 1;
+    const std::size_t span = hi - lo;
+    std::size_t below = 0;
+    for (std::size_t k = 0; k < 4; ++k)
+      below += std::size_t((k < span) & (c[std::min(k, span)] <= u));
+    lo += below;
+    hi = lo;
+  }
   while (lo < hi) {
     const std::size_t mid = lo + (hi - lo) / 2;
     if (cdf[mid + 1] <= u)

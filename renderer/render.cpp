@@ -132,6 +132,9 @@ struct PathScratch {
   Rgb continuationRatio[kMaxLayers];
   Rgb lightRatio[kMaxLayers];
   Rgb parts[kMaxLayers];  // the layer parts, asked for with the BSDF's value at the first vertex
+  // The first bounce's control variate, per lobe: its integrand at a direction, and its terms.
+  Rgb probeValues[ProbeReflection::kMaxLobes], probeTerm[ProbeReflection::kMaxLobes];
+  SurfaceHit hit;  // the hit of a vertex after the first (the first's is the camera ray's)
 };
 
 // A camera ray and what the packet it was traced in found: traced is false for a ray that
@@ -180,17 +183,21 @@ void tracePath(const FrameContext& ctx, PixelSampler& sampler, std::uint32_t sam
   Rgb escapeRadiance;
   double escapePdf = 0;
   for (int vertex = 0;; ++vertex) {
-    SurfaceHit hit;
+    // Not copied from the camera ray's hit, nor zeroed for every vertex: both showed in a
+    // profile of the path loop.
+    const SurfaceHit* hitAt;
     bool found;
     if (vertex == 0) {
       out.rays += camera.traced;
       found = camera.hit != nullptr;
-      if (found) hit = *camera.hit;
+      hitAt = camera.hit;
     } else if (leftObject) {
       found = false;  // left through a clear side: it would miss (not traced, nor counted)
+      hitAt = nullptr;
     } else {
       ++out.rays;
-      found = geometry.intersect(ray, hit);
+      found = geometry.intersect(ray, scratch.hit);
+      hitAt = &scratch.hit;
     }
     if (!found) {
       Vec3 m = ctx.toMap * ray.dir;
@@ -214,6 +221,7 @@ void tracePath(const FrameContext& ctx, PixelSampler& sampler, std::uint32_t sam
     }
     if (vertex >= settings.maxDepth) return;
     escapeKnown = false;  // a new ray leaves from here
+    const SurfaceHit& hit = *hitAt;
 
     Vec3 wo = -ray.dir;
     Vec3 ng = hit.geometricNormal, ns = hit.shadingNormal;
@@ -259,7 +267,8 @@ void tracePath(const FrameContext& ctx, PixelSampler& sampler, std::uint32_t sam
     const ProbeReflection* probe = vertex == 0 ? ctx.probe : nullptr;
     // Its terms are summed per lobe (probeTerm) and added to the image and the layers once.
     ProbeReflection::Corners corners;
-    Rgb probeValues[ProbeReflection::kMaxLobes], probeTerm[ProbeReflection::kMaxLobes];
+    Rgb* probeValues = scratch.probeValues;  // written by the probe before they are read
+    Rgb* probeTerm = scratch.probeTerm;
     if (probe && !probe->cornersFacing(ctx.toMap * ns, corners)) probe = nullptr;
     if (probe) probe->expectation(corners, probeTerm);
     auto subtractProbe = [&](const Rgb& radiance, double scale) {

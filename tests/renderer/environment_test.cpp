@@ -114,6 +114,52 @@ TEST_CASE("1D distribution samples follow its pdf (chi-square)", "[renderer][env
   CHECK(r.pValue > 0.001);
 }
 
+TEST_CASE("1D distribution search finds the cell a scan of the CDF finds",
+          "[renderer][environment]") {
+  // The search counts its way through short stretches of the CDF and halves long ones; both
+  // must land where a plain scan does: the first cell whose upper CDF entry is above u (its
+  // empty cells, repeated entries, skipped). Tables with empty runs of every length, a spike
+  // that owns most of [0, 1), and the smallest sizes; u at random, at every CDF entry and
+  // just below and above it.
+  core::Pcg32 rng(11);
+  std::vector<std::vector<double>> tables = {{1}, {0, 2}, {3, 0}, {1, 1, 1}, {0, 0, 0, 5, 0}};
+  for (int t = 0; t < 40; ++t) {
+    std::vector<double> v(std::size_t(1 + rng.nextU32() % 300));
+    for (double& x : v) {
+      const double r = rng.nextDouble();
+      x = r < 0.4 ? 0.0 : r < 0.98 ? rng.nextDouble() : 1e3 * rng.nextDouble();
+    }
+    v[rng.nextU32() % v.size()] += 0.5;  // a positive integral
+    tables.push_back(v);
+  }
+  std::size_t checked = 0;
+  for (const auto& values : tables) {
+    const std::size_t n = values.size();
+    std::vector<float> cdf(n + 1);
+    std::vector<std::uint32_t> guide(n);
+    Distribution1D::buildTable(values, cdf.data(), guide.data());
+    const CdfTable table{cdf.data(), guide.data(), n};
+    std::vector<double> us;
+    for (int k = 0; k < 2000; ++k) us.push_back(rng.nextDouble());
+    for (float c : cdf) {
+      us.push_back(c);
+      us.push_back(std::nextafter(double(c), 0.0));
+      us.push_back(std::nextafter(double(c), 1.0));
+    }
+    for (double u : us) {
+      if (!(u >= 0 && u < 1)) continue;
+      std::size_t scan = 0;
+      while (scan + 1 < n && cdf[scan + 1] <= u) ++scan;
+      const auto s = Distribution1D::sampleTable(table, u);
+      CAPTURE(n, u, scan);
+      REQUIRE(s.index == scan);
+      REQUIRE(values[s.index] > 0);
+      ++checked;
+    }
+  }
+  CHECK(checked > 80000);
+}
+
 TEST_CASE("environment sampling matches its pdf (chi-square) and the pdf integrates to one",
           "[renderer][environment]") {
   const int w = 64, h = 32;
