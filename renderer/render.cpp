@@ -126,8 +126,9 @@ void layerRatios(const FrameContext& ctx, const Rgb* parts, Rgb* out) {
   }
 }
 
-// Per-layer working arrays of tracePath, written before they are read. They live with the
-// caller's pixel loop: zeroing their 576 bytes for every path cost more than some of its shading.
+// Working arrays of tracePath, written before they are read. They live with the caller's pixel
+// loop: zeroing the layers' 576 bytes for every path cost more than some of its shading, and
+// zeroing the rest at every vertex showed in a profile.
 struct PathScratch {
   Rgb continuationRatio[kMaxLayers];
   Rgb lightRatio[kMaxLayers];
