@@ -132,13 +132,14 @@ TEST_CASE("1D distribution search finds the cell a scan of the CDF finds",
     v[rng.nextU32() % v.size()] += 0.5;  // a positive integral
     tables.push_back(v);
   }
-  std::size_t checked = 0;
+  std::size_t checked = 0, longSpans = 0;
   for (const auto& values : tables) {
     const std::size_t n = values.size();
     std::vector<float> cdf(n + 1);
     std::vector<std::uint32_t> guide(n);
     Distribution1D::buildTable(values, cdf.data(), guide.data());
     const CdfTable table{cdf.data(), guide.data(), n};
+    for (std::size_t j = 0; j + 1 < n; ++j) longSpans += guide[j + 1] + 1 - guide[j] > 4;
     std::vector<double> us;
     for (int k = 0; k < 2000; ++k) us.push_back(rng.nextDouble());
     for (float c : cdf) {
@@ -158,6 +159,7 @@ TEST_CASE("1D distribution search finds the cell a scan of the CDF finds",
     }
   }
   CHECK(checked > 80000);
+  CHECK(longSpans > 0);  // the halving path is reached too, not only the counting one
 }
 
 TEST_CASE("environment sampling matches its pdf (chi-square) and the pdf integrates to one",
