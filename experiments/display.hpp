@@ -79,7 +79,10 @@ struct WindowDisplayOptions {
 std::unique_ptr<Display> openWindowDisplay(const WindowDisplayOptions& options);
 
 // Input a headless display delivers: called once per frame with the display's clock and the
-// number of frames presented so far; returns the events to deliver now.
+// number of frames presented so far; returns the events to deliver now, stamped with the
+// display's clock as they are read, except those the source stamped itself (timeNs not 0):
+// a window stamps a press when it arrives, while the display waits to flip, and a test stamps
+// one so to stand for a press made before a flip but read in the frame after it.
 using InputSource = std::function<std::vector<InputEvent>(std::int64_t nowNs, std::int64_t frame)>;
 
 struct HeadlessDisplayOptions {

@@ -130,7 +130,8 @@ class HeadlessDisplay final : public Display {
   std::vector<InputEvent> pollEvents() override {
     if (!m_input) return {};
     std::vector<InputEvent> events = m_input(nowNs(), m_frames);
-    for (auto& e : events) e.timeNs = nowNs();
+    for (auto& e : events)
+      if (e.timeNs == 0) e.timeNs = nowNs();
     return events;
   }
 

@@ -112,7 +112,7 @@ Ui::~Ui() {
 bool Ui::refuse(const InputEvent& e, std::int64_t acceptFromNs) {
   switch (e.type) {
     case InputType::KeyDown:
-      if (e.key == key::kEscape) return false;
+      if (e.key == key::kEscape && m_escapeOpens) return false;
       if (e.timeNs >= acceptFromNs) {
         m_keyPressNs[e.key] = e.timeNs;
         return false;
@@ -123,7 +123,7 @@ bool Ui::refuse(const InputEvent& e, std::int64_t acceptFromNs) {
     case InputType::KeyRepeat: {
       // A repeat acts only for a press made since the screen was shown: a key held from the
       // screen before (Right held while Enter ended the last trial) does not step this one.
-      if (e.key == key::kEscape || acceptFromNs == kAcceptAll) return false;
+      if ((e.key == key::kEscape && m_escapeOpens) || acceptFromNs == kAcceptAll) return false;
       const auto it = m_keyPressNs.find(e.key);
       return it == m_keyPressNs.end() || it->second == kAcceptNone || it->second < acceptFromNs ||
              e.timeNs < acceptFromNs;
@@ -155,8 +155,9 @@ bool Ui::refuse(const InputEvent& e, std::int64_t acceptFromNs) {
 }
 
 void Ui::beginFrame(const std::vector<InputEvent>& events, std::int64_t nowNs,
-                    std::int64_t acceptFromNs) {
+                    std::int64_t acceptFromNs, bool escapeOpens) {
   ImGui::SetCurrentContext(m_context);
+  m_escapeOpens = escapeOpens;
   ImGuiIO& io = ImGui::GetIO();
   m_pending.insert(m_pending.end(), events.begin(), events.end());
   m_frameEvents.clear();

@@ -62,14 +62,16 @@ class Ui {
   // Presses stamped before acceptFromNs do not act: a key press or repeat and a mouse press
   // are refused (kept in refusedEvents(), not applied), and so are the repeats and the
   // release of a key or button whose press was refused, until it is released, and the repeats
-  // of a key pressed before acceptFromNs and still held. Escape and the
-  // window's close request always act, so the Escape dialog can open at any moment; releases,
-  // motion, scrolling and focus changes are applied as always. The presenter passes the first
-  // flip of the screen now accepting input (docs/display.md, "Input before a screen is shown").
+  // of a key pressed before acceptFromNs and still held. The window's close request always
+  // acts, and so does Escape while escapeOpens (the Escape dialog can open at any moment);
+  // once the dialog is open Escape answers it, and is refused like any key when stamped
+  // before acceptFromNs. Releases, motion, scrolling and focus changes are applied as always.
+  // The presenter passes the first flip of the screen now accepting input (docs/display.md,
+  // "Input before a screen is shown").
   static constexpr std::int64_t kAcceptAll = std::numeric_limits<std::int64_t>::min();
   static constexpr std::int64_t kAcceptNone = std::numeric_limits<std::int64_t>::max();
   void beginFrame(const std::vector<InputEvent>& events, std::int64_t nowNs,
-                  std::int64_t acceptFromNs = kAcceptAll);
+                  std::int64_t acceptFromNs = kAcceptAll, bool escapeOpens = true);
   // Events applied this frame, in order (keys, mouse, focus, close).
   const std::vector<InputEvent>& frameEvents() const { return m_frameEvents; }
   // Presses refused this frame (see beginFrame), in order; their repeats and releases are not
@@ -92,6 +94,7 @@ class Ui {
 
  private:
   bool refuse(const InputEvent& e, std::int64_t acceptFromNs);
+  bool m_escapeOpens = true;  // this frame's beginFrame argument
 
   int m_width;
   int m_height;

@@ -179,7 +179,9 @@ class WindowPresenter final : public Presenter {
   FrameOutcome frame(const BuildFrame& build, std::vector<PresenterEvent>& log,
                      std::int64_t intendedNs, const std::string& captureName) {
     std::vector<InputEvent> events = m_display->pollEvents();
-    m_ui->beginFrame(events, m_display->nowNs(), m_acceptFromNs);
+    // Escape opens the dialog at any moment; once it is open, an Escape stamped before the
+    // dialog's first flip was made before the observer saw it, and does not close it.
+    m_ui->beginFrame(events, m_display->nowNs(), m_acceptFromNs, !m_escape.isOpen());
     const std::vector<InputEvent>& applied = m_ui->frameEvents();
     for (const InputEvent& e : applied) {
       if (e.type == InputType::FocusLost) log.push_back(event("focus-lost", e.timeNs));

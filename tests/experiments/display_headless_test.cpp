@@ -605,6 +605,58 @@ TEST_CASE("a Y typed with the Escape, before the dialog is shown, does not end t
   CHECK(kinds == std::vector<std::string>{"escape-cancelled"});
 }
 
+TEST_CASE("a second Escape made before the dialog is shown does not close it",
+          "[display][headless]") {
+  // A double tap: the first Escape opens the dialog; the second is made before the flip that
+  // shows it but read in the frame after, as a window reads a press it stamped while waiting
+  // to flip. It is logged as early input, and the dialog stays until it is answered.
+  test::TempDir dir("display-escape-twice");
+  test::DisplayRobot robot(dir / "layout.json");
+  robot.waitFor("confirm-escape")
+      .key('N')
+      .waitFor("rating", 0)
+      .click("scale:glossy", 0.5)
+      .click("scale:hazy", 0.5)
+      .click("scale:coated", 0.5)
+      .click("next");
+  WindowPresenterOptions options = headlessOptions(dir, robot, 800, 600);
+  int stage = 0;
+  options.headless.input = [&, robotSource = robot.source()](std::int64_t now,
+                                                             std::int64_t frames) {
+    if (stage == 0) {
+      const nlohmann::json l = readLayout(dir / "layout.json");
+      if (l.is_null() || l["screen"] != "rating" || l["accepts_input"] != true)
+        return std::vector<InputEvent>{};
+      stage = 1;
+      return std::vector<InputEvent>{InputEvent::keyDown(key::kEscape),
+                                     InputEvent::keyUp(key::kEscape)};
+    }
+    if (stage == 1) {
+      // The frame after the one that opened the dialog: `now` is the flip that showed it.
+      stage = 2;
+      std::vector<InputEvent> early{InputEvent::keyDown(key::kEscape),
+                                    InputEvent::keyUp(key::kEscape)};
+      for (InputEvent& e : early) e.timeNs = now - 1'000'000;
+      return early;
+    }
+    // Without the rule the second Escape closes the dialog, and the robot waits for it.
+    if (frames > 1200)
+      throw std::runtime_error("the robot is stuck with " + std::to_string(robot.remaining()) +
+                               " steps left");
+    return robotSource(now, frames);
+  };
+  TrialResult result =
+      makeWindowPresenter(options)->present(ratingTrial(0, makeStimulus("blob", 64, 1, 0)));
+  CHECK_FALSE(result.aborted);
+  CHECK(robot.finished());
+  CHECK(result.ratings.size() == 3);
+  std::vector<std::string> kinds;
+  for (const auto& e : result.events) kinds.push_back(e.kind);
+  CHECK(kinds == std::vector<std::string>{"early-input", "escape-cancelled"});
+  REQUIRE(!result.events.empty());
+  CHECK(result.events[0].detail == "escape before the confirm-escape screen accepted input");
+}
+
 TEST_CASE("Escape asks first; No continues the trial, Yes aborts it", "[display][headless]") {
   test::TempDir dir("display-escape");
   test::DisplayRobot robot(dir / "layout.json");
