@@ -367,6 +367,28 @@ nlohmann::json readLayout(const std::filesystem::path& file) {
   return nlohmann::json::parse(core::readFile(file));
 }
 
+// Whether the presenter's last layout is a rating screen that accepts input.
+bool ratingAcceptsInput(const std::filesystem::path& layout) {
+  const nlohmann::json l = readLayout(layout);
+  return !l.is_null() && l["screen"] == "rating" && l["accepts_input"] == true;
+}
+
+// Sets every scale of the hazy-gloss rating trial and goes on.
+void rateAll(test::DisplayRobot& robot) {
+  robot.waitFor("rating", 0)
+      .click("scale:glossy", 0.5)
+      .click("scale:hazy", 0.5)
+      .click("scale:coated", 0.5)
+      .click("next");
+}
+
+// The kinds of a trial's events, in order.
+std::vector<std::string> eventKinds(const TrialResult& result) {
+  std::vector<std::string> kinds;
+  for (const auto& e : result.events) kinds.push_back(e.kind);
+  return kinds;
+}
+
 TEST_CASE("a rating screen takes no press made before its scales were shown",
           "[display][headless]") {
   test::TempDir dir("display-rating-early");
@@ -570,89 +592,84 @@ TEST_CASE("2AFC in sequence: each interval and the ISI last what the protocol sa
   CHECK(result.responseNs >= result.flips[23].measuredNs);
 }
 
+// Presents the rating trial of an 800 x 600 headless window whose input comes from `first`
+// while it returns events, and from the robot once it returns nothing (std::nullopt). A
+// frame limit turns a robot left waiting for a screen that never comes into a failure.
+using InputPrelude = std::function<std::optional<std::vector<InputEvent>>(std::int64_t nowNs)>;
+TrialResult presentRating(const test::TempDir& dir, test::DisplayRobot& robot,
+                          InputPrelude first) {
+  WindowPresenterOptions options = headlessOptions(dir, robot, 800, 600);
+  bool robotsTurn = false;
+  options.headless.input = [&, robotSource = robot.source()](std::int64_t now,
+                                                             std::int64_t frames) {
+    if (frames > 1200)
+      throw std::runtime_error("the robot is stuck with " + std::to_string(robot.remaining()) +
+                               " steps left");
+    if (!robotsTurn) {
+      if (auto events = first(now)) return *events;
+      robotsTurn = true;
+    }
+    return robotSource(now, frames);
+  };
+  return makeWindowPresenter(options)->present(ratingTrial(0, makeStimulus("blob", 64, 1, 0)));
+}
+
 TEST_CASE("a Y typed with the Escape, before the dialog is shown, does not end the session",
           "[display][headless]") {
   test::TempDir dir("display-escape-early");
   test::DisplayRobot robot(dir / "layout.json");
-  robot.waitFor("confirm-escape")
-      .click("confirm-continue")
-      .waitFor("rating", 0)
-      .click("scale:glossy", 0.5)
-      .click("scale:hazy", 0.5)
-      .click("scale:coated", 0.5)
-      .click("next");
-  WindowPresenterOptions options = headlessOptions(dir, robot, 800, 600);
+  robot.waitFor("confirm-escape").click("confirm-continue");
+  rateAll(robot);
   // Once the scales accept input, Escape and Y come in one read.
   bool sent = false;
-  options.headless.input = [&, robotSource = robot.source()](std::int64_t now,
-                                                             std::int64_t frames) {
-    if (sent) return robotSource(now, frames);
-    const nlohmann::json l = readLayout(dir / "layout.json");
-    if (l.is_null() || l["screen"] != "rating" || l["accepts_input"] != true)
-      return std::vector<InputEvent>{};
-    sent = true;
-    return std::vector<InputEvent>{InputEvent::keyDown(key::kEscape),
-                                   InputEvent::keyUp(key::kEscape), InputEvent::keyDown('Y'),
-                                   InputEvent::keyUp('Y')};
-  };
-  TrialResult result =
-      makeWindowPresenter(options)->present(ratingTrial(0, makeStimulus("blob", 64, 1, 0)));
+  const TrialResult result =
+      presentRating(dir, robot, [&](std::int64_t) -> std::optional<std::vector<InputEvent>> {
+        if (sent) return std::nullopt;
+        if (!ratingAcceptsInput(dir / "layout.json")) return std::vector<InputEvent>{};
+        sent = true;
+        return std::vector<InputEvent>{InputEvent::keyDown(key::kEscape),
+                                       InputEvent::keyUp(key::kEscape), InputEvent::keyDown('Y'),
+                                       InputEvent::keyUp('Y')};
+      });
   CHECK_FALSE(result.aborted);
   CHECK(robot.finished());
   CHECK(result.ratings.size() == 3);
-  std::vector<std::string> kinds;
-  for (const auto& e : result.events) kinds.push_back(e.kind);
-  CHECK(kinds == std::vector<std::string>{"escape-cancelled"});
+  CHECK(eventKinds(result) == std::vector<std::string>{"escape-cancelled"});
 }
 
 TEST_CASE("a second Escape made before the dialog is shown does not close it",
           "[display][headless]") {
   // A double tap: the first Escape opens the dialog; the second is made before the flip that
   // shows it but read in the frame after, as a window reads a press it stamped while waiting
-  // to flip. It is logged as early input, and the dialog stays until it is answered.
+  // to flip. It is logged as early input, and the dialog stays until it is answered (without
+  // the rule the second Escape closes it, and the robot waits for it in vain).
   test::TempDir dir("display-escape-twice");
   test::DisplayRobot robot(dir / "layout.json");
-  robot.waitFor("confirm-escape")
-      .key('N')
-      .waitFor("rating", 0)
-      .click("scale:glossy", 0.5)
-      .click("scale:hazy", 0.5)
-      .click("scale:coated", 0.5)
-      .click("next");
-  WindowPresenterOptions options = headlessOptions(dir, robot, 800, 600);
+  robot.waitFor("confirm-escape").key('N');
+  rateAll(robot);
   int stage = 0;
-  options.headless.input = [&, robotSource = robot.source()](std::int64_t now,
-                                                             std::int64_t frames) {
-    if (stage == 0) {
-      const nlohmann::json l = readLayout(dir / "layout.json");
-      if (l.is_null() || l["screen"] != "rating" || l["accepts_input"] != true)
-        return std::vector<InputEvent>{};
-      stage = 1;
-      return std::vector<InputEvent>{InputEvent::keyDown(key::kEscape),
-                                     InputEvent::keyUp(key::kEscape)};
-    }
-    if (stage == 1) {
-      // The frame after the one that opened the dialog: `now` is the flip that showed it.
-      stage = 2;
-      std::vector<InputEvent> early{InputEvent::keyDown(key::kEscape),
-                                    InputEvent::keyUp(key::kEscape)};
-      for (InputEvent& e : early) e.timeNs = now - 1'000'000;
-      return early;
-    }
-    // Without the rule the second Escape closes the dialog, and the robot waits for it.
-    if (frames > 1200)
-      throw std::runtime_error("the robot is stuck with " + std::to_string(robot.remaining()) +
-                               " steps left");
-    return robotSource(now, frames);
-  };
-  TrialResult result =
-      makeWindowPresenter(options)->present(ratingTrial(0, makeStimulus("blob", 64, 1, 0)));
+  const TrialResult result =
+      presentRating(dir, robot, [&](std::int64_t now) -> std::optional<std::vector<InputEvent>> {
+        if (stage == 0) {
+          if (!ratingAcceptsInput(dir / "layout.json")) return std::vector<InputEvent>{};
+          stage = 1;
+          return std::vector<InputEvent>{InputEvent::keyDown(key::kEscape),
+                                         InputEvent::keyUp(key::kEscape)};
+        }
+        if (stage == 1) {
+          // The frame after the one that opened the dialog: `now` is the flip that showed it.
+          stage = 2;
+          std::vector<InputEvent> early{InputEvent::keyDown(key::kEscape),
+                                        InputEvent::keyUp(key::kEscape)};
+          for (InputEvent& e : early) e.timeNs = now - 1'000'000;
+          return early;
+        }
+        return std::nullopt;
+      });
   CHECK_FALSE(result.aborted);
   CHECK(robot.finished());
   CHECK(result.ratings.size() == 3);
-  std::vector<std::string> kinds;
-  for (const auto& e : result.events) kinds.push_back(e.kind);
-  CHECK(kinds == std::vector<std::string>{"early-input", "escape-cancelled"});
+  CHECK(eventKinds(result) == std::vector<std::string>{"early-input", "escape-cancelled"});
   REQUIRE(!result.events.empty());
   CHECK(result.events[0].detail == "escape before the confirm-escape screen accepted input");
 }
