@@ -57,8 +57,8 @@ Distribution1D::Sample Distribution1D::sampleTable(const CdfTable& table, double
   // Most searches span a few cells (1.6 to 1.8 halvings on the shipped probes), where a
   // branch per halving is a coin toss for the branch predictor: there the answer is counted
   // instead, lo plus the cells in [lo, hi) that end at or below u (the CDF does not decrease,
-  // so they are the first ones), the same cell the halving finds. The last cell's end, 1, is
-  // above every u, so no read leaves the table.
+  // so they are the first ones), the same cell the halving finds. Each read is capped at
+  // cdf[hi + 1], and hi <= n - 1, so none goes past cdf[n], the table's last entry.
   if (hi - lo <= 4) {
     const float* c = cdf + lo + 1;
     const std::size_t span = hi - lo;
