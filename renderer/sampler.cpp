@@ -18,14 +18,6 @@ constexpr double kToUnit = 0x1p-32;
 
 }  // namespace
 
-std::uint32_t reverseBits(std::uint32_t x) {
-  x = ((x >> 1) & 0x55555555u) | ((x & 0x55555555u) << 1);
-  x = ((x >> 2) & 0x33333333u) | ((x & 0x33333333u) << 2);
-  x = ((x >> 4) & 0x0f0f0f0fu) | ((x & 0x0f0f0f0fu) << 4);
-  x = ((x >> 8) & 0x00ff00ffu) | ((x & 0x00ff00ffu) << 8);
-  return (x >> 16) | (x << 16);
-}
-
 std::uint32_t owenScramble(std::uint32_t x, std::uint32_t seed) {
   return reverseBits(laineKarras(reverseBits(x), seed));
 }
@@ -66,9 +58,21 @@ struct ByteTables {
   }
 };
 
+// The same dimension seen through reversed bits on both sides: reverseBits(S(reverseBits(r))).
+// It is linear too, with direction number reverseBits(v[31 - j]) for bit j of r. The sampler
+// scrambles in the reversed domain, where these tables save it two reversals a dimension.
+struct ReversedDirections {
+  std::uint32_t v[32];
+  explicit ReversedDirections(const std::uint32_t (&forward)[32]) {
+    for (int j = 0; j < 32; ++j) v[j] = reverseBits(forward[31 - j]);
+  }
+};
+
 const DirectionNumbers kDirections;
 const ByteTables kSecond(kDirections.second);
 const ByteTables kThird(kDirections.third);
+const ByteTables kSecondReversed(ReversedDirections(kDirections.second).v);
+const ByteTables kThirdReversed(ReversedDirections(kDirections.third).v);
 
 }  // namespace
 
@@ -89,13 +93,15 @@ const PixelSampler::SlotSeeds& PixelSampler::slotSeeds(std::uint32_t d) {
   return m_slots[d];
 }
 
-namespace {
-// owenScramble(reverseBits(i), seed), with the two reversals that cancel left out.
-std::uint32_t scrambleReversed(std::uint32_t i, std::uint32_t seed) {
-  return reverseBits(laineKarras(i, seed));
-}
-}  // namespace
-
+// What the slots compute, written out (R = reverseBits, LK = laineKarras, so that
+// owenScramble(x, s) = R(LK(R(x), s)); D1 = sobolSecond, D2 = sobolThird):
+//   index = owenScramble(sampleIndex, shuffleSeed)
+//   u_0 = owenScramble(R(index), seed_0),  u_k = owenScramble(D_k(index), seed_k)
+// With r = LK(R(sampleIndex), shuffleSeed), index = R(r), and R(D_k(R(r))) is D'_k(r), a
+// lookup in the reversed tables above. So
+//   u_0 = R(LK(R(r), seed_0)),  u_k = R(LK(D'_k(r), seed_k)),
+// the same bits with three reversals instead of five for a pair, four instead of seven for a
+// triple. R(sampleIndex) is computed once per sample (startSample).
 void PixelSampler::next3D(double& u1, double& u2, double& u3) {
   std::uint32_t d = m_dimension++;
   if (m_kind == SamplerKind::Independent || d >= kMaxSobolPairs) {
@@ -107,10 +113,10 @@ void PixelSampler::next3D(double& u1, double& u2, double& u3) {
   }
   const SlotSeeds& seeds = slotSeeds(d);
   std::uint64_t h = seeds.h, h2 = seeds.h2;
-  std::uint32_t index = owenScramble(m_index, std::uint32_t(h));
-  u1 = double(scrambleReversed(index, std::uint32_t(h >> 32))) * kToUnit;
-  u2 = double(owenScramble(sobolSecond(index), std::uint32_t(h2))) * kToUnit;
-  u3 = double(owenScramble(sobolThird(index), std::uint32_t(h2 >> 32))) * kToUnit;
+  const std::uint32_t r = laineKarras(m_reversedIndex, std::uint32_t(h));
+  u1 = double(reverseBits(laineKarras(reverseBits(r), std::uint32_t(h >> 32)))) * kToUnit;
+  u2 = double(reverseBits(laineKarras(kSecondReversed(r), std::uint32_t(h2)))) * kToUnit;
+  u3 = double(reverseBits(laineKarras(kThirdReversed(r), std::uint32_t(h2 >> 32)))) * kToUnit;
 }
 
 double PixelSampler::next1D() {
@@ -123,8 +129,8 @@ double PixelSampler::next1D() {
   }
   const SlotSeeds& seeds = slotSeeds(d);
   std::uint64_t h = seeds.h;
-  std::uint32_t index = owenScramble(m_index, std::uint32_t(h));
-  return double(scrambleReversed(index, std::uint32_t(h >> 32))) * kToUnit;
+  const std::uint32_t r = laineKarras(m_reversedIndex, std::uint32_t(h));
+  return double(reverseBits(laineKarras(reverseBits(r), std::uint32_t(h >> 32)))) * kToUnit;
 }
 
 void PixelSampler::next2D(double& u1, double& u2) {
@@ -139,9 +145,9 @@ void PixelSampler::next2D(double& u1, double& u2) {
   std::uint64_t h = seeds.h;
   auto shuffleSeed = std::uint32_t(h), xSeed = std::uint32_t(h >> 32);
   auto ySeed = std::uint32_t(seeds.h2);
-  std::uint32_t index = owenScramble(m_index, shuffleSeed);
-  std::uint32_t x = scrambleReversed(index, xSeed);
-  std::uint32_t y = owenScramble(sobolSecond(index), ySeed);
+  const std::uint32_t r = laineKarras(m_reversedIndex, shuffleSeed);
+  std::uint32_t x = reverseBits(laineKarras(reverseBits(r), xSeed));
+  std::uint32_t y = reverseBits(laineKarras(kSecondReversed(r), ySeed));
   // Full 32-bit resolution; the jitter inside the finest stratum is left to the scramble.
   u1 = double(x) * kToUnit;
   u2 = double(y) * kToUnit;

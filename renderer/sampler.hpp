@@ -18,6 +18,15 @@ namespace apparatus::renderer {
 
 enum class SamplerKind { Sobol, Independent };
 
+// The 32 bits of x in reverse order (a building block, exposed for tests).
+inline std::uint32_t reverseBits(std::uint32_t x) {
+  x = ((x >> 1) & 0x55555555u) | ((x & 0x55555555u) << 1);
+  x = ((x >> 2) & 0x33333333u) | ((x & 0x33333333u) << 2);
+  x = ((x >> 4) & 0x0f0f0f0fu) | ((x & 0x0f0f0f0fu) << 4);
+  x = ((x >> 8) & 0x00ff00ffu) | ((x & 0x00ff00ffu) << 8);
+  return (x >> 16) | (x << 16);
+}
+
 class PixelSampler {
  public:
   static constexpr std::uint32_t kMaxSobolPairs = 64;
@@ -26,6 +35,7 @@ class PixelSampler {
 
   void startSample(std::uint32_t index) {
     m_index = index;
+    m_reversedIndex = reverseBits(index);
     m_dimension = 0;
     m_rngSeeded = false;
   }
@@ -40,6 +50,7 @@ class PixelSampler {
   Position position() const { return {m_index, m_dimension, m_rng, m_rngSeeded}; }
   void resume(const Position& p) {
     m_index = p.index;
+    m_reversedIndex = reverseBits(p.index);
     m_dimension = p.dimension;
     m_rng = p.rng;
     m_rngSeeded = p.rngSeeded;
@@ -74,6 +85,7 @@ class PixelSampler {
   std::uint64_t m_seed;
   SamplerKind m_kind;
   std::uint32_t m_index = 0;
+  std::uint32_t m_reversedIndex = 0;  // reverseBits(m_index), which every slot starts from
   std::uint32_t m_dimension = 0;
   core::Pcg32 m_rng;
   bool m_rngSeeded = false;
@@ -82,7 +94,6 @@ class PixelSampler {
 };
 
 // Building blocks, exposed for tests.
-std::uint32_t reverseBits(std::uint32_t x);
 // Nested uniform (Owen) scrambling of the bits of x, most significant first.
 std::uint32_t owenScramble(std::uint32_t x, std::uint32_t seed);
 // Second Sobol dimension (the first is reverseBits(index)).
