@@ -75,9 +75,20 @@ struct FrameContext {
   // sample on a clear side in only kClearLightShare of them (tracePath); 0 where that does not
   // apply.
   std::uint32_t lightShareSamples = 0;
-  // The weight of each of its lobes (reflectance included) in the beauty image and each layer.
-  double probeBeauty[ProbeReflection::kMaxLobes] = {};
-  double probeLayers[kMaxLayers][ProbeReflection::kMaxLobes] = {};
+  // The lobes that enter the beauty image and each layer, with their weights (reflectance
+  // included); a lobe of weight 0 is left out (hazy gloss's layers use 5 of their 12 pairs).
+  struct ProbeTerms {
+    int count = 0;
+    int lobe[ProbeReflection::kMaxLobes] = {};
+    double weight[ProbeReflection::kMaxLobes] = {};
+    void add(int l, double w) {
+      if (w == 0) return;
+      lobe[count] = l;
+      weight[count++] = w;
+    }
+  };
+  ProbeTerms probeBeauty;
+  ProbeTerms probeLayers[kMaxLayers];
   // The radiance that displays as the background a transparent frame is shown over
   // (RenderSettings::shownOver): noise is measured with misses counted as it.
   double shownUnder = 0;
@@ -97,31 +108,44 @@ struct PathSample {
 // Adds the control variate's per-lobe terms (its integral less its estimates, summed per lobe
 // by tracePath) to the beauty image and the layers.
 void addProbeTerm(const FrameContext& ctx, const Rgb* perLobe, PathSample& out) {
-  const int lobes = ctx.probe->lobeCount();
-  Rgb beauty;
-  for (int l = 0; l < lobes; ++l) beauty += perLobe[l] * ctx.probeBeauty[l];
-  out.radiance += beauty;
-  for (int q = 0; q < ctx.layerCount; ++q) {
-    Rgb layer;
-    for (int l = 0; l < lobes; ++l) layer += perLobe[l] * ctx.probeLayers[q][l];
-    out.layers[q] += layer;
+  // A left-out lobe would add perLobe * 0, a zero, to a sum that starts at +0 and so is never
+  // -0: for finite terms the sums are the same bits.
+  auto sum = [perLobe](const FrameContext::ProbeTerms& terms) {
+    Rgb s;
+    for (int i = 0; i < terms.count; ++i) s += perLobe[terms.lobe[i]] * terms.weight[i];
+    return s;
+  };
+  out.radiance += sum(ctx.probeBeauty);
+  for (int q = 0; q < ctx.layerCount; ++q) out.layers[q] += sum(ctx.probeLayers[q]);
+}
+
+// The ratios of one layer set of n parts: out[k] = part_k / sum of the set, per channel, and
+// 1/n where the sum is not positive.
+template <int N>
+void setRatios(const Rgb* parts, Rgb* out, int n = N) {
+  Rgb sum = parts[0];
+  for (int k = 1; k < n; ++k) sum += parts[k];
+  for (int c = 0; c < 3; ++c) {
+    // One division per channel: the ratios then sum to 1 within rounding, as the layers do.
+    const bool positive = sum[c] > 0;
+    const double inv = positive ? 1 / sum[c] : 0.0;
+    for (int k = 0; k < n; ++k) out[k][c] = positive ? parts[k][c] * inv : 1.0 / n;
   }
 }
 
-// Turns the parts of every layer set at one pair (Bsdf::evalLayerSets) into ratios:
-// out[k] = part_k / sum of its set, per channel.
+// Turns the parts of every layer set at one pair (Bsdf::evalLayerSets) into ratios. Sets of two
+// and three parts (every shipped material's) have loops of fixed length: with a loop over the
+// set's size this took 3 % of a frame.
 void layerRatios(const FrameContext& ctx, const Rgb* parts, Rgb* out) {
   int offset = 0;
   for (int set = 0; set < ctx.layerSetCount; ++set) {
-    int n = ctx.layerSetSizes[set];
-    Rgb sum;
-    for (int k = 0; k < n; ++k) sum += parts[offset + k];
-    // One division per channel: the ratios then sum to 1 within rounding, as the layers do.
-    Rgb inv;
-    for (int c = 0; c < 3; ++c) inv[c] = sum[c] > 0 ? 1 / sum[c] : 0.0;
-    for (int k = 0; k < n; ++k)
-      for (int c = 0; c < 3; ++c)
-        out[offset + k][c] = sum[c] > 0 ? parts[offset + k][c] * inv[c] : 1.0 / n;
+    const int n = ctx.layerSetSizes[set];
+    if (n == 2)
+      setRatios<2>(parts + offset, out + offset);
+    else if (n == 3)
+      setRatios<3>(parts + offset, out + offset);
+    else if (n > 0)
+      setRatios<0>(parts + offset, out + offset, n);
     offset += n;
   }
 }
@@ -1125,10 +1149,10 @@ Film Renderer::renderFrame(int frameIndex, const RenderSettings& settings) const
   if (ctx.probe) {
     const materials::WardLobes& lobes = ctx.probe->lobes();
     for (int l = 0; l < ctx.probe->lobeCount(); ++l) {
-      ctx.probeBeauty[l] = lobes.beauty[std::size_t(l)] * lobes.k[std::size_t(l)];
+      ctx.probeBeauty.add(l, lobes.beauty[std::size_t(l)] * lobes.k[std::size_t(l)]);
       for (int q = 0; q < ctx.layerCount; ++q)
-        ctx.probeLayers[q][l] =
-            lobes.layers[std::size_t(q)][std::size_t(l)] * lobes.k[std::size_t(l)];
+        ctx.probeLayers[q].add(
+            l, lobes.layers[std::size_t(q)][std::size_t(l)] * lobes.k[std::size_t(l)]);
     }
     APPARATUS_CHECK(ctx.layerCount == 0 || lobes.layers.size() == std::size_t(ctx.layerCount));
   }
