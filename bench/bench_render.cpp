@@ -531,7 +531,7 @@ void cyclesComparison(const Renderer& renderer, const Options& o) {
 // The study exactly as shipped: protocols/hazy-gloss-rating.yaml expanded, each stimulus mapped
 // to a scene and render settings by the stimuli module (camera fill, the set's exposure, noise
 // target, spp range, filter, all outputs), as `apparatus generate` renders it.
-void studySet(const Options& o) {
+void studySet(const Options& o, Rate incoherentRate) {
   const fs::path path = APPARATUS_SOURCE_DIR "/protocols/hazy-gloss-rating.yaml";
   protocols::Protocol protocol = protocols::load(path);
   std::vector<protocols::StimulusSpec> specs = protocols::expand(protocol);
@@ -592,7 +592,7 @@ void studySet(const Options& o) {
   // lobe's weight and differs by a factor of 1.5 across the set, so a few frames of a few
   // stimuli misjudge the set (three of them once put it at 16 minutes when it took 21).
   const int count = std::clamp(o.studyFrames, 1, int(specs.size()));
-  double total = 0, totalCpu = 0;
+  double total = 0, totalCpu = 0, drawnSamples = 0, tracedRays = 0;
   std::vector<double> frameCpu;
   for (int k = 0; k < count; ++k) {
     const protocols::StimulusSpec& spec = specs[std::size_t(k) * specs.size() / std::size_t(count)];
@@ -610,6 +610,8 @@ void studySet(const Options& o) {
     total += film.stats.seconds;
     totalCpu += cpu;
     frameCpu.push_back(cpu);
+    drawnSamples += double(film.stats.samples - film.stats.samplesSkipped);
+    tracedRays += double(film.stats.rays);
     double object = 0;
     for (float a : film.alpha) object += a > 0;
     fmt::print(
@@ -623,6 +625,14 @@ void studySet(const Options& o) {
   std::sort(frameCpu.begin(), frameCpu.end());
   fmt::print("   CPU-s per frame over these {} frames: min {:.2f}, median {:.2f}, max {:.2f}\n",
              count, frameCpu.front(), frameCpu[frameCpu.size() / 2], frameCpu.back());
+  // Part 2's ratio on the study's own frames: noise target, light-sample share in the first
+  // pass, the camera rays traced alone for coverage and all the bookkeeping of adaptive sampling
+  // counted in, per drawn sample (rays counts those camera rays too).
+  fmt::print(
+      "   these frames' drawn samples: {:.3f} M per CPU-s ({:.1f} ns each, {:.2f} rays each);"
+      " / raw incoherent rays per CPU-s: {:.3f}\n",
+      drawnSamples / totalCpu / 1e6, 1e9 * totalCpu / drawnSamples, tracedRays / drawnSamples,
+      drawnSamples / totalCpu / incoherentRate.cpu);
   // Frames of one pose share a render (renderer::poseFrame): a rock of 48 frames renders 25.
   const int poses = stimuli::posesToRender(first.animation, false);
   double n = double(count), all = double(specs.size()) * poses;
@@ -695,6 +705,6 @@ int main(int argc, char** argv) {
   rawRays(renderer, o, incoherent);
   integrator(renderer, o, incoherent);
   if (o.cycles) cyclesComparison(renderer, o);
-  if (o.study) studySet(o);
+  if (o.study) studySet(o, incoherent);
   return 0;
 }
