@@ -13,6 +13,13 @@
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
+// The AVX2 integrand: GCC and Clang on x86-64 compile it for AVX2 (without FMA, so that it
+// rounds as SSE2 does) beside the baseline code, and it runs only where the processor has AVX2
+// (asked once, on the first call).
+#if defined(__x86_64__) && defined(__GNUC__)
+#define APPARATUS_AVX2_INTEGRAND 1
+#include <immintrin.h>
+#endif
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -82,6 +89,103 @@ inline __m128d expCut2(__m128d x) {
 // a where mask, else b.
 inline __m128d select(__m128d mask, __m128d a, __m128d b) {
   return _mm_or_pd(_mm_and_pd(mask, a), _mm_andnot_pd(mask, b));
+}
+#endif
+
+#if defined(APPARATUS_AVX2_INTEGRAND)
+#define APPARATUS_AVX2 __attribute__((target("avx2")))
+// expCut2 in four lanes: the same operations in 256-bit registers, so the same bits.
+APPARATUS_AVX2 inline __m256d expCut4(__m256d x) {
+  const __m256d big = _mm256_set1_pd(0x1p52);
+  const __m256d y = _mm256_mul_pd(x, _mm256_set1_pd(1.4426950408889634));
+  __m256d k = _mm256_sub_pd(_mm256_add_pd(y, big), big);
+  k = _mm256_sub_pd(k, _mm256_and_pd(_mm256_cmp_pd(k, y, _CMP_GT_OQ), _mm256_set1_pd(1.0)));
+  const __m256d f = _mm256_mul_pd(_mm256_sub_pd(y, k), _mm256_set1_pd(-0.6931471805599453));
+  __m256d p = _mm256_set1_pd(1.0 / 5040);
+  for (double c : {1.0 / 720, 1.0 / 120, 1.0 / 24, 1.0 / 6, 0.5, 1.0, 1.0})
+    p = _mm256_add_pd(_mm256_mul_pd(p, f), _mm256_set1_pd(c));
+  const __m256i bits =
+      _mm256_sub_epi64(_mm256_set1_epi64x(std::int64_t(1023) << 52),
+                       _mm256_slli_epi64(_mm256_castpd_si256(_mm256_add_pd(k, big)), 52));
+  return _mm256_mul_pd(p, _mm256_castsi256_pd(bits));
+}
+
+APPARATUS_AVX2 inline __m256d select4(__m256d mask, __m256d a, __m256d b) {
+  return _mm256_or_pd(_mm256_and_pd(mask, a), _mm256_andnot_pd(mask, b));
+}
+
+// The four nodes' n·v, in the order of the SSE2 pairs' dot2.
+APPARATUS_AVX2 inline __m256d dot4(__m256d nx, __m256d ny, __m256d nz, const Vec3& v) {
+  return _mm256_add_pd(
+      _mm256_add_pd(_mm256_mul_pd(nx, _mm256_set1_pd(v.x)), _mm256_mul_pd(ny, _mm256_set1_pd(v.y))),
+      _mm256_mul_pd(nz, _mm256_set1_pd(v.z)));
+}
+
+// What integrandAvx2 reads of the table: the four nodes' normals, cosines and view factors,
+// their weights, and the lobes.
+struct IntegrandInputs {
+  const Vec3* normals[4];
+  double cosView[4], viewFactor[4], weight[4];
+  const double* inv2;
+  double inv2Min, cd;
+  int lobeCount;
+  bool original;
+};
+
+// What the integrand's SSE2 pairs compute, for the four nodes at once: per node the same
+// operations in the same order, with the same comparison predicates, so each node's term is
+// the same bits, and the sums add them in the same order. Returns whether any node is in reach
+// of a lobe; sum[l] is written for l < lobeCount.
+APPARATUS_AVX2 bool integrandAvx2(const IntegrandInputs& in, const Vec3& omega, const Vec3& h,
+                                  double* sum) {
+  const __m256d zero = _mm256_setzero_pd();
+  const Vec3 &n0 = *in.normals[0], &n1 = *in.normals[1], &n2 = *in.normals[2],
+             &n3 = *in.normals[3];
+  const __m256d nx = _mm256_set_pd(n3.x, n2.x, n1.x, n0.x),
+                ny = _mm256_set_pd(n3.y, n2.y, n1.y, n0.y),
+                nz = _mm256_set_pd(n3.z, n2.z, n1.z, n0.z);
+  const __m256d co = _mm256_loadu_pd(in.cosView), weight = _mm256_loadu_pd(in.weight);
+  const __m256d ci = dot4(nx, ny, nz, omega), ch = dot4(nx, ny, nz, h);
+  const __m256d ch2 = _mm256_mul_pd(ch, ch);
+  const __m256d tan2 =
+      _mm256_div_pd(_mm256_max_pd(_mm256_sub_pd(_mm256_set1_pd(1.0), ch2), zero), ch2);
+  __m256d valid = _mm256_and_pd(
+      _mm256_and_pd(_mm256_cmp_pd(co, zero, _CMP_GT_OQ), _mm256_cmp_pd(ci, zero, _CMP_GT_OQ)),
+      _mm256_cmp_pd(ch, zero, _CMP_GT_OQ));
+  valid = _mm256_and_pd(valid, _mm256_cmp_pd(_mm256_mul_pd(tan2, _mm256_set1_pd(in.inv2Min)),
+                                             _mm256_set1_pd(kCut), _CMP_LT_OQ));
+  valid = _mm256_and_pd(valid, _mm256_cmp_pd(weight, zero, _CMP_NEQ_UQ));
+  if (_mm256_movemask_pd(valid) == 0) return false;
+  __m256d factor;
+  if (in.original) {
+    factor = _mm256_mul_pd(_mm256_sqrt_pd(select4(valid, ci, zero)),
+                           _mm256_loadu_pd(in.viewFactor));
+  } else {
+    const __m256d d = _mm256_mul_pd(
+        _mm256_mul_pd(_mm256_set1_pd(4 * core::kPi * in.cd * in.cd), ch2), ch2);
+    factor = _mm256_div_pd(ci, select4(valid, d, _mm256_set1_pd(1.0)));
+  }
+  for (int l = 0; l < in.lobeCount; ++l) {
+    const __m256d inv2 = _mm256_set1_pd(in.inv2[l]);
+    const __m256d x = _mm256_mul_pd(tan2, inv2);
+    const __m256d lit =
+        _mm256_and_pd(valid, _mm256_cmp_pd(x, _mm256_set1_pd(kCut), _CMP_LT_OQ));
+    if (_mm256_movemask_pd(lit) == 0) {
+      sum[l] = 0;
+      continue;
+    }
+    const __m256d e = expCut4(select4(lit, x, zero));
+    const __m256d value = _mm256_mul_pd(_mm256_mul_pd(inv2, e), factor);
+    alignas(32) double t[4];
+    _mm256_store_pd(t, select4(lit, _mm256_mul_pd(weight, value), zero));
+    sum[l] = ((t[0] + t[1]) + t[2]) + t[3];
+  }
+  return true;
+}
+
+bool detectAvx2() {
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("avx2");
 }
 #endif
 
@@ -594,14 +698,28 @@ bool ProbeReflection::cornersFacing(const Vec3& n, Corners& out) const {
 }
 
 void ProbeReflection::expectation(const Corners& c, Rgb* out) const {
+  // The tables' entries are read through plain pointers, taken once: through table() the
+  // compiler reloads the vectors for every entry, since out might alias them.
+  const Rgb* tables[kMaxLobes];
+  for (int l = 0; l < m_lobeCount; ++l) tables[l] = m_tables[std::size_t(l)]->data();
   for (int l = 0; l < m_lobeCount; ++l) {
     Rgb sum;
-    for (int k = 0; k < 4; ++k) sum += table(l, c.node[k]) * c.weight[k];
+    for (int k = 0; k < 4; ++k) sum += tables[l][std::size_t(c.node[k])] * c.weight[k];
     out[l] = sum;
   }
 }
 
-bool ProbeReflection::integrand(const Corners& c, const Vec3& omega, Rgb* out) const {
+bool ProbeReflection::hasAvx2() {
+#if defined(APPARATUS_AVX2_INTEGRAND)
+  static const bool has = detectAvx2();
+  return has;
+#else
+  return false;
+#endif
+}
+
+bool ProbeReflection::integrand(const Corners& c, const Vec3& omega, Rgb* out,
+                                Lanes lanes) const {
   Vec3 hs = m_wo + omega;
   const double len = length(hs);
   if (!(len > 0)) return false;
@@ -609,6 +727,28 @@ bool ProbeReflection::integrand(const Corners& c, const Vec3& omega, Rgb* out) c
   const double cd = std::max(0.0, dot(h, omega));
   double sum[kMaxLobes] = {};
   bool any = false;
+#if defined(APPARATUS_AVX2_INTEGRAND)
+  if (lanes != Lanes::Sse2 && hasAvx2()) {
+    IntegrandInputs in;
+    for (int k = 0; k < 4; ++k) {
+      const auto j = std::size_t(c.node[k]);
+      in.normals[k] = &m_normals[j];
+      in.cosView[k] = m_nodeCosView[j];
+      in.viewFactor[k] = m_nodeViewFactor[j];
+      in.weight[k] = c.weight[k];
+    }
+    in.inv2 = m_inv2;
+    in.inv2Min = m_inv2Min;
+    in.cd = cd;
+    in.lobeCount = m_lobeCount;
+    in.original = m_lobes.variant == materials::WardVariant::Original;
+    if (!integrandAvx2(in, omega, h, sum)) return false;
+    const Rgb f = fresnel(cd);
+    for (int l = 0; l < m_lobeCount; ++l) out[l] = f * sum[l];
+    return true;
+  }
+#endif
+  (void)lanes;
 #if defined(__SSE2__)
   // lobeValues at the four nodes, two nodes at a time, in the same operations: the sums are
   // those of the scalar loop below (a node it skips adds +0 here).

@@ -90,8 +90,14 @@ class ProbeReflection {
   // c_l(n; ω)/L(ω) of every lobe (ω unit, map frame); false where every lobe is zero (out is
   // then left as it was). It is Σ_j w_j lobeValues(n_j, …) times fresnel(ĥ·ω), bit for bit,
   // with the four nodes evaluated side by side in SIMD registers where the machine has them.
-  // The renderer calls it twice per camera sample that hits the object.
-  bool integrand(const Corners& c, const Vec3& omega, Rgb* out) const;
+  // The renderer calls it twice per camera sample that hits the object. Lanes picks the
+  // registers: Auto takes all four nodes in one AVX2 register where the processor has AVX2,
+  // else two SSE2 pairs; every choice gives the same bits (tested), so a set rendered on any
+  // x86-64 processor is the same. Asking for Avx2 without it gives the SSE2 pairs.
+  enum class Lanes { Auto, Sse2, Avx2 };
+  bool integrand(const Corners& c, const Vec3& omega, Rgb* out, Lanes lanes = Lanes::Auto) const;
+  // Whether this processor runs the AVX2 version.
+  static bool hasAvx2();
 
   // ρ_l(wo, ω; n)(n·ω)⁺ of every lobe for unit reflectance, as the table integrates it (cut as
   // above); h is the half vector of wo and ω. False where all are zero (out unset).

@@ -181,9 +181,11 @@ TEST_CASE("the control variate's integrand integrates to the table's interpolati
 
 TEST_CASE("the integrand gives the nodes' lobe values summed in order to the bit",
           "[renderer][probe-table]") {
-  // integrand() evaluates its four nodes side by side; it must give exactly what the scalar
-  // lobeValues() gives, node after node, for both forms of the lobe, inside the lobes, in
-  // their tails, beyond their cut and below the nodes' horizons.
+  // integrand() evaluates its four nodes side by side, in two SSE2 pairs or in one AVX2
+  // register; both must give exactly what the scalar lobeValues() gives, node after node, for
+  // both forms of the lobe, inside the lobes, in their tails, beyond their cut and below the
+  // nodes' horizons. Without AVX2 here only the pairs are compared.
+  if (!ProbeReflection::hasAvx2()) WARN("this processor has no AVX2: its version is not run");
   const EnvironmentLight env = smallVenice();
   for (auto variant : {materials::WardVariant::Original, materials::WardVariant::Balanced}) {
     materials::WardLobes lobes = wideLobes({0.0396, 0.1417, 0.06});
@@ -215,19 +217,22 @@ TEST_CASE("the integrand gives the nodes' lobe values summed in order to the bit
         any = true;
         for (int l = 0; l < 3; ++l) sum[l] += c.weight[k] * values[l];
       }
-      Rgb out[ProbeReflection::kMaxLobes];
-      const bool got = table.integrand(c, omega, out);
-      REQUIRE(got == any);
       ++compared;
-      if (!got) continue;
-      ++lit;
-      const Rgb f = table.fresnel(cd);
-      for (int l = 0; l < 3; ++l) {
-        const Rgb expected = f * sum[l];
-        INFO("variant " << int(variant) << " trial " << trial << " lobe " << l);
-        REQUIRE(out[l].x == expected.x);
-        REQUIRE(out[l].y == expected.y);
-        REQUIRE(out[l].z == expected.z);
+      lit += any;
+      for (auto lanes : {ProbeReflection::Lanes::Sse2, ProbeReflection::Lanes::Avx2}) {
+        Rgb out[ProbeReflection::kMaxLobes];
+        const bool got = table.integrand(c, omega, out, lanes);
+        INFO("variant " << int(variant) << " trial " << trial << " lanes " << int(lanes));
+        REQUIRE(got == any);
+        if (!got) continue;
+        const Rgb f = table.fresnel(cd);
+        for (int l = 0; l < 3; ++l) {
+          const Rgb expected = f * sum[l];
+          INFO("lobe " << l);
+          REQUIRE(out[l].x == expected.x);
+          REQUIRE(out[l].y == expected.y);
+          REQUIRE(out[l].z == expected.z);
+        }
       }
     }
     CHECK(compared > 10000);
