@@ -45,11 +45,21 @@ HazeEdit::Parts HazeEdit::parts(const WardGeometry& g) const {
   return {fr, central, std::max(0.0, narrow + wide - central)};
 }
 
-Rgb HazeEdit::evalWith(const WardGeometry& g) const {
-  const Parts p = parts(g);
+Rgb HazeEdit::valueFrom(const Parts& p) const {
   Rgb f = p.fresnel * (p.central + m_gain * p.halo);
   if (m_hasDiffuse) f += m_params.diffuse * core::kInvPi;
   return f;
+}
+
+Rgb HazeEdit::evalWith(const WardGeometry& g) const {
+  return valueFrom(parts(g));
+}
+
+Rgb HazeEdit::evalWithLayers(const WardGeometry& g, std::span<const int> setSizes,
+                             std::span<Rgb> out) const {
+  const Parts p = parts(g);
+  layerSetsFrom(p, setSizes, out);
+  return valueFrom(p);
 }
 
 std::vector<std::vector<std::string>> HazeEdit::layerSets() const {
@@ -70,9 +80,14 @@ void HazeEdit::evalLayerSet(int set, const Vec3& wo, const Vec3& wi, std::span<R
 
 void HazeEdit::layerSetsWith(const WardGeometry& g, std::span<const int> setSizes,
                              std::span<Rgb> out) const {
+  layerSetsFrom(parts(g), setSizes, out);
+}
+
+void HazeEdit::layerSetsFrom(const Parts& p, std::span<const int> setSizes,
+                             std::span<Rgb> out) const {
   APPARATUS_CHECK_EQ(setSizes.size(), std::size_t(1));
   APPARATUS_CHECK_EQ(out.size(), std::size_t(m_hasDiffuse ? 3 : 2));
-  partsInto(parts(g), out);
+  partsInto(p, out);
 }
 
 void HazeEdit::partsInto(const Parts& p, std::span<Rgb> out) const {

@@ -47,7 +47,11 @@ class HazeEdit final : public WardMixtureBsdf<HazeEdit> {
     double halo;
   };
   Parts parts(const WardGeometry& g) const;
+  Rgb valueFrom(const Parts& p) const;
   Rgb evalWith(const WardGeometry& g) const;
+  Rgb evalWithLayers(const WardGeometry& g, std::span<const int> setSizes,
+                     std::span<Rgb> out) const;
+  void layerSetsFrom(const Parts& p, std::span<const int> setSizes, std::span<Rgb> out) const;
   void layerSetsWith(const WardGeometry& g, std::span<const int> setSizes,
                      std::span<Rgb> out) const;
   void partsInto(const Parts& p, std::span<Rgb> out) const;

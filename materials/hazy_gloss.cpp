@@ -66,12 +66,16 @@ Rgb HazyGloss::fresnel(double cosThetaD) const {
   return fresnelConductor(cosThetaD, m_params.ior);
 }
 
-Rgb HazyGloss::evalWith(const WardGeometry& g) const {
-  const double spec = wardIsotropicValue(g, m_params.kN, m_params.alphaN) +
-                      wardIsotropicValue(g, m_params.kW, m_params.alphaW);
-  Rgb f = g.fresnel([this](double c) { return fresnel(c); }) * spec;
+Rgb HazyGloss::valueFrom(const Rgb& fr, double narrow, double wide) const {
+  Rgb f = fr * (narrow + wide);
   if (m_hasDiffuse) f += m_params.diffuse * core::kInvPi;
   return f;
+}
+
+Rgb HazyGloss::evalWith(const WardGeometry& g) const {
+  const double narrow = wardIsotropicValue(g, m_params.kN, m_params.alphaN);
+  const double wide = wardIsotropicValue(g, m_params.kW, m_params.alphaW);
+  return valueFrom(g.fresnel([this](double c) { return fresnel(c); }), narrow, wide);
 }
 
 double HazyGloss::specular(const Vec3& wo, const Vec3& wi) const {
@@ -116,6 +120,11 @@ void HazyGloss::evalLayerSet(int set, const Vec3& wo, const Vec3& wi, std::span<
 
 void HazyGloss::layerSetsWith(const WardGeometry& g, std::span<const int> setSizes,
                               std::span<Rgb> out) const {
+  evalWithLayers(g, setSizes, out);
+}
+
+Rgb HazyGloss::evalWithLayers(const WardGeometry& g, std::span<const int> setSizes,
+                              std::span<Rgb> out) const {
   const Rgb fr = g.fresnel([this](double c) { return fresnel(c); });
   const double narrow = wardIsotropicValue(g, m_params.kN, m_params.alphaN);
   const double wide = wardIsotropicValue(g, m_params.kW, m_params.alphaW);
@@ -125,6 +134,7 @@ void HazyGloss::layerSetsWith(const WardGeometry& g, std::span<const int> setSiz
     layerSetFrom(int(set), g, fr, narrow, wide, out.subspan(offset, n));
     offset += n;
   }
+  return valueFrom(fr, narrow, wide);  // evalWith's value, from the same lobes
 }
 
 }  // namespace apparatus::materials

@@ -67,8 +67,12 @@ class HazyGloss final : public WardMixtureBsdf<HazyGloss> {
  private:
   friend class WardMixtureBsdf<HazyGloss>;
   Rgb fresnel(double cosThetaD) const;
+  // The value from the Fresnel term and the two lobes.
+  Rgb valueFrom(const Rgb& fr, double narrow, double wide) const;
   Rgb evalWith(const WardGeometry& g) const;
   void layerSetsWith(const WardGeometry& g, std::span<const int> setSizes,
+                     std::span<Rgb> out) const;
+  Rgb evalWithLayers(const WardGeometry& g, std::span<const int> setSizes,
                      std::span<Rgb> out) const;
   // Layer set `set` from the shared parts (fr: Fresnel, narrow and wide: the two lobes).
   void layerSetFrom(int set, const WardGeometry& g, const Rgb& fr, double narrow, double wide,

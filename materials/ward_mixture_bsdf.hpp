@@ -1,9 +1,12 @@
 // The Bsdf plumbing shared by models whose value is a function of the Ward geometry of
 // (wo, wi) and which are sampled by a WardMixtureSampler (hazy gloss, the haze edit): eval, pdf,
 // evalWithPdf, sample, the layer parts and their combinations, computing the geometry once per
-// call. The model (Derived) provides `Rgb evalWith(const WardGeometry&) const` and
+// call. The model (Derived) provides `Rgb evalWith(const WardGeometry&) const`,
 // `void layerSetsWith(const WardGeometry&, std::span<const int> setSizes, std::span<Rgb>) const`
-// (every layer set's parts, as Bsdf::evalLayerSets), and fills `m_sampler` in its constructor.
+// (every layer set's parts, as Bsdf::evalLayerSets) and
+// `Rgb evalWithLayers(const WardGeometry&, std::span<const int>, std::span<Rgb>) const` (both
+// at once, the lobes computed once: the same bits as the two), and fills `m_sampler` in its
+// constructor.
 #pragma once
 
 #include "materials/bsdf.hpp"
@@ -69,9 +72,7 @@ class WardMixtureBsdf : public Bsdf {
       return {};
     }
     pdfOut = m_sampler.pdf(*g, wi);
-    Rgb f = self().evalWith(*g);
-    if (!layers.empty()) self().layerSetsWith(*g, setSizes, layers);
-    return f;
+    return layers.empty() ? self().evalWith(*g) : self().evalWithLayers(*g, setSizes, layers);
   }
 
   std::optional<BsdfSample> sampleWithLayers(const Vec3& wo, double u1, double u2, double uLobe,
@@ -84,9 +85,9 @@ class WardMixtureBsdf : public Bsdf {
     if (!g) return std::nullopt;
     const double p = m_sampler.pdf(*g, *wi);
     if (!(p > 0)) return std::nullopt;
-    BsdfSample s{*wi, self().evalWith(*g), p};
-    if (!layers.empty()) self().layerSetsWith(*g, setSizes, layers);
-    return s;
+    return BsdfSample{
+        *wi, layers.empty() ? self().evalWith(*g) : self().evalWithLayers(*g, setSizes, layers),
+        p};
   }
 
  protected:
