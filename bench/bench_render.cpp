@@ -14,7 +14,8 @@
 //  4. The whole hazy-gloss study set as shipped (protocols/hazy-gloss-rating.yaml: 25 stimuli x
 //     48 frames at 512^2, its camera, exposure and noise target): the set-up of every stimulus,
 //     and one frame of each stimulus (--study-frames N: of N spread over the set), extrapolated
-//     to the set (1200 frames, 625 distinct poses rendered).
+//     to the set (1200 frames, 625 distinct poses rendered); and those frames' drawn samples per
+//     CPU-second against part 1's raw rate, part 2's ratio on the study's own work.
 // Timings on a shared virtual machine vary by up to 2x between identical runs; each rate is a
 // median over repetitions, and both renderers run in this one process's lifetime.
 //
