@@ -76,7 +76,7 @@ struct FrameContext {
   // apply.
   std::uint32_t lightShareSamples = 0;
   // The lobes that enter the beauty image and each layer, with their weights (reflectance
-  // included); a lobe of weight 0 is left out (hazy gloss's layers use 5 of their 12 pairs).
+  // included); a lobe of weight 0 is left out (hazy gloss's layers use 6 of their 12 pairs).
   struct ProbeTerms {
     int count = 0;
     int lobe[ProbeReflection::kMaxLobes] = {};
