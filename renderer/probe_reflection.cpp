@@ -719,13 +719,19 @@ bool ProbeReflection::hasAvx2() {
 }
 
 bool ProbeReflection::integrand(const Corners& c, const Vec3& omega, Rgb* out,
-                                Lanes lanes) const {
+                                [[maybe_unused]] Lanes lanes) const {
   Vec3 hs = m_wo + omega;
   const double len = length(hs);
   if (!(len > 0)) return false;
   const Vec3 h = hs / len;
   const double cd = std::max(0.0, dot(h, omega));
   double sum[kMaxLobes] = {};
+  // Every version ends here: the nodes' sums times the Fresnel term.
+  auto withFresnel = [&] {
+    const Rgb f = fresnel(cd);
+    for (int l = 0; l < m_lobeCount; ++l) out[l] = f * sum[l];
+    return true;
+  };
   bool any = false;
 #if defined(APPARATUS_AVX2_INTEGRAND)
   if (lanes != Lanes::Sse2 && hasAvx2()) {
@@ -742,13 +748,9 @@ bool ProbeReflection::integrand(const Corners& c, const Vec3& omega, Rgb* out,
     in.cd = cd;
     in.lobeCount = m_lobeCount;
     in.original = m_lobes.variant == materials::WardVariant::Original;
-    if (!integrandAvx2(in, omega, h, sum)) return false;
-    const Rgb f = fresnel(cd);
-    for (int l = 0; l < m_lobeCount; ++l) out[l] = f * sum[l];
-    return true;
+    return integrandAvx2(in, omega, h, sum) && withFresnel();
   }
 #endif
-  (void)lanes;
 #if defined(__SSE2__)
   // lobeValues at the four nodes, two nodes at a time, in the same operations: the sums are
   // those of the scalar loop below (a node it skips adds +0 here).
@@ -818,9 +820,7 @@ bool ProbeReflection::integrand(const Corners& c, const Vec3& omega, Rgb* out,
   }
   if (!any) return false;
 #endif
-  const Rgb f = fresnel(cd);
-  for (int l = 0; l < m_lobeCount; ++l) out[l] = f * sum[l];
-  return true;
+  return withFresnel();
 }
 
 }  // namespace apparatus::renderer
