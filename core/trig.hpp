@@ -10,7 +10,9 @@
 // of the library's (tested over a million arguments: absolute error below 4e-16).
 #pragma once
 
+#include <bit>
 #include <cmath>
+#include <cstdint>
 
 namespace apparatus::core {
 
@@ -46,24 +48,16 @@ inline void sinCos2Pi(double u, double& sinOut, double& cosOut) {
   c = c * a2 + 1.0 / 24.0;            // 1/4!
   c = c * a2 - 0.5;                   // -1/2!
   c = 1.0 + a2 * c;
-  switch (int(q) & 3) {  // q in [-2, 2]; & 3 maps -1 to 3 and -2 to 2
-    case 0:
-      sinOut = s;
-      cosOut = c;
-      break;
-    case 1:
-      sinOut = c;
-      cosOut = -s;
-      break;
-    case 2:
-      sinOut = -s;
-      cosOut = -c;
-      break;
-    default:
-      sinOut = -c;
-      cosOut = s;
-      break;
-  }
+  // The quarter turns pick (s, c), (c, -s), (-s, -c) or (-c, s), chosen with bit masks: the
+  // quadrant of a uniform angle is a coin toss that a branch on it mispredicts most of the time.
+  // Negation flips the sign bit, as the unary minus does.
+  const auto quadrant = std::uint64_t(int(q) & 3);  // q in [-2, 2]; & 3 maps -1 to 3, -2 to 2
+  const std::uint64_t sBits = std::bit_cast<std::uint64_t>(s), cBits = std::bit_cast<std::uint64_t>(c);
+  const std::uint64_t swap = 0 - (quadrant & 1);  // all ones for odd quarter turns
+  const std::uint64_t sinBits = (sBits & ~swap) | (cBits & swap);
+  const std::uint64_t cosBits = (cBits & ~swap) | (sBits & swap);
+  sinOut = std::bit_cast<double>(sinBits ^ ((quadrant & 2) << 62));
+  cosOut = std::bit_cast<double>(cosBits ^ (((quadrant + 1) & 2) << 62));
 }
 
 }  // namespace apparatus::core
