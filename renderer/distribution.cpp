@@ -4,11 +4,18 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace apparatus::renderer {
 namespace {
 constexpr double kOneMinusEpsilon = 0x1.fffffffffffffp-1;
 }  // namespace
+
+CdfTable CdfTable::over(const float* cdf, const std::uint32_t* guide, std::size_t n) {
+  APPARATUS_CHECK(n > 0 && n < (std::size_t(1) << 31));
+  const bool powerOfTwo = (n & (n - 1)) == 0;
+  return {cdf, guide, std::uint32_t(n), double(n), powerOfTwo ? 1.0 / double(n) : 0.0};
+}
 
 double Distribution1D::buildTable(std::span<const double> values, float* cdfOut,
                                   std::uint32_t* guide) {
@@ -22,75 +29,83 @@ double Distribution1D::buildTable(std::span<const double> values, float* cdfOut,
   const double integral = cdf[n];
   for (std::size_t i = 0; i < n; ++i) cdfOut[i] = integral > 0 ? float(cdf[i] / integral) : 0.0f;
   cdfOut[n] = 1.0f;
+  for (std::size_t k = 1; k <= kCdfPadding; ++k)
+    cdfOut[n + k] = std::numeric_limits<float>::infinity();
   std::size_t i = 0;
   for (std::size_t j = 0; j < n; ++j) {
     double u = double(j) / double(n);
     while (i + 1 < n && cdfOut[i + 1] <= u) ++i;
     guide[j] = std::uint32_t(i);
   }
+  guide[n] = std::uint32_t(n - 1);
   return integral;
 }
 
 Distribution1D::Distribution1D(std::span<const double> values) {
   APPARATUS_CHECK(!values.empty());
-  m_cdf.resize(values.size() + 1);
-  m_guide.resize(values.size());
+  m_n = values.size();
+  m_cdf.resize(cdfEntries(m_n));
+  m_guide.resize(guideEntries(m_n));
   m_integral = buildTable(values, m_cdf.data(), m_guide.data());
 }
 
 Distribution1D::Sample Distribution1D::sample(double u) const {
   APPARATUS_CHECK(m_integral > 0);
-  return sampleTable({m_cdf.data(), m_guide.data(), m_guide.size()}, u);
+  return sampleTable(table(), u);
 }
 
 Distribution1D::Sample Distribution1D::sampleTable(const CdfTable& table, double u) {
   // The cell i with cdf[i] <= u < cdf[i + 1]; empty cells (repeated cdf entries) are skipped.
-  const std::size_t n = table.n;
+  // Its guide entry j, as std::clamp(u n, 0, n - 1) truncated gives it, in two branch-free
+  // steps (max, then min).
+  const std::uint32_t n = table.n;
   const float* cdf = table.cdf;
-  auto j = std::size_t(std::clamp(u * double(n), 0.0, double(n - 1)));
+  const auto j = std::uint32_t(std::int64_t(std::min(std::max(u * table.scale, 0.0),
+                                                      table.scale - 1)));
   // The cell lies between the guide entries of j and j + 1 (the first cell past u); a binary
   // search there finds what a scan from guide[j] finds, without walking the many cells of
-  // a dim stretch of the probe one by one.
-  std::size_t lo = table.guide[j], hi = j + 1 < n ? std::size_t(table.guide[j + 1]) + 1 : n - 1;
-  hi = std::min(hi, n - 1);
+  // a dim stretch of the probe one by one. guide[n] is n - 1, so the last entry needs no test.
+  std::uint32_t lo = table.guide[j];
+  std::uint32_t hi = std::min(table.guide[j + 1] + 1, n - 1);
   // Invariant: the answer i (the first with i + 1 == n or cdf[i + 1] > u) lies in [lo, hi].
   // Most searches span a few cells (1.6 to 1.8 halvings on the shipped probes), where a
   // branch per halving is a coin toss for the branch predictor: there the answer is counted
-  // instead, lo plus the cells in [lo, hi) that end at or below u (the CDF does not decrease,
-  // so they are the first ones), the same cell the halving finds. Each read is capped at
-  // cdf[hi + 1], and hi <= n - 1, so none goes past cdf[n], the table's last entry.
+  // instead, lo plus the cells from lo on that end at or below u. The CDF does not decrease,
+  // so past the answer no entry is at or below u (nor is the padding, for any finite u), and
+  // the four reads from cdf[lo + 1] stay within cdf[n + 3]; the min keeps a u of 1 or more
+  // at hi, where counting only the stretch's own cells left it.
   if (hi - lo <= 4) {
     const float* c = cdf + lo + 1;
-    const std::size_t span = hi - lo;
-    std::size_t below = 0;
-    for (std::size_t k = 0; k < 4; ++k)
-      below += std::size_t((k < span) & (c[std::min(k, span)] <= u));
-    lo += below;
+    const std::uint32_t below = std::uint32_t(c[0] <= u) + std::uint32_t(c[1] <= u) +
+                                std::uint32_t(c[2] <= u) + std::uint32_t(c[3] <= u);
+    lo = std::min(lo + below, hi);
     hi = lo;
   }
   while (lo < hi) {
-    const std::size_t mid = lo + (hi - lo) / 2;
+    const std::uint32_t mid = lo + (hi - lo) / 2;
     if (cdf[mid + 1] <= u)
       lo = mid + 1;
     else
       hi = mid;
   }
-  std::size_t i = lo;
+  const std::uint32_t i = lo;
   const float lowerF = cdf[i], upperF = cdf[i + 1];
   double lower = lowerF, width = double(upperF) - lower;
   double du = width > 0 ? (u - lower) / width : 0.5;
   du = std::clamp(du, 0.0, kOneMinusEpsilon);
+  // Scaling by a power of two is exact, so the product is the quotient, bit for bit.
+  const double cell = double(i) + du;
   Sample s;
   s.index = i;
-  s.x = std::min((double(i) + du) / double(n), kOneMinusEpsilon);
-  s.pdf = densityBetween(lowerF, upperF, n);
+  s.x = std::min(table.invScale > 0 ? cell * table.invScale : cell / table.scale,
+                 kOneMinusEpsilon);
+  s.pdf = densityBetween(lowerF, upperF, table.scale);
   return s;
 }
 
 double Distribution1D::pdf(double x) const {
   if (m_integral <= 0) return 0;
-  std::size_t n = m_guide.size();
-  auto i = std::size_t(std::clamp(x * double(n), 0.0, double(n - 1)));
+  auto i = std::size_t(std::clamp(x * double(m_n), 0.0, double(m_n - 1)));
   return cellPdf(i);
 }
 
@@ -99,13 +114,16 @@ Distribution2D::Distribution2D(std::span<const double> values, std::size_t width
     : m_width(width), m_height(height) {
   APPARATUS_CHECK_EQ(values.size(), width * height);
   APPARATUS_CHECK(width > 0 && height > 0);
-  m_cdf.resize(height * (width + 1));
-  m_guide.resize(height * width);
+  m_rowTable = CdfTable::over(nullptr, nullptr, width);
+  m_cdf.resize(height * Distribution1D::cdfEntries(width));
+  m_guide.resize(height * Distribution1D::guideEntries(width));
   m_rowIntegral.resize(height);
-  for (std::size_t v = 0; v < height; ++v)
+  for (std::size_t v = 0; v < height; ++v) {
+    const CdfTable t = row(v);
     m_rowIntegral[v] = Distribution1D::buildTable(values.subspan(v * width, width),
-                                                  m_cdf.data() + v * (width + 1),
-                                                  m_guide.data() + v * width);
+                                                  const_cast<float*>(t.cdf),
+                                                  const_cast<std::uint32_t*>(t.guide));
+  }
   m_marginal = Distribution1D(m_rowIntegral);
 }
 
@@ -123,8 +141,7 @@ double Distribution2D::pdf(double u, double v) const {
   auto col = std::size_t(std::clamp(u * double(m_width), 0.0, double(m_width - 1)));
   const CdfTable t = row(r);
   // The same product, in the same order, as sample() reports.
-  return m_marginal.cellPdf(r) *
-         Distribution1D::densityBetween(t.cdf[col], t.cdf[col + 1], m_width);
+  return m_marginal.cellPdf(r) * Distribution1D::densityBetween(t.cdf[col], t.cdf[col + 1], t.scale);
 }
 
 }  // namespace apparatus::renderer

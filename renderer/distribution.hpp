@@ -23,11 +23,17 @@
 namespace apparatus::renderer {
 
 // A CDF over n cells and its guide table, as both distributions store them: cdf[0..n] (the
-// last entry 1), guide[0..n-1].
+// last entry 1) followed by kCdfPadding entries of +infinity, and guide[0..n] (the last entry
+// n - 1). The padding lets the search read four entries past any cell without a bound check;
+// no u below infinity counts them.
 struct CdfTable {
   const float* cdf;
   const std::uint32_t* guide;
-  std::size_t n;
+  std::uint32_t n;
+  double scale;     // double(n)
+  double invScale;  // 1/n where n is a power of two (x·invScale is then exactly x/n), else 0
+
+  static CdfTable over(const float* cdf, const std::uint32_t* guide, std::size_t n);
 };
 
 class Distribution1D {
@@ -43,31 +49,32 @@ class Distribution1D {
   Sample sample(double u) const;
   // What sample() does, on any table with a positive integral.
   static Sample sampleTable(const CdfTable& table, double u);
-  // Fills cdf (n + 1 entries) and guide (n) for values; returns their integral.
+  // The entries buildTable writes for n values.
+  static constexpr std::size_t kCdfPadding = 3;
+  static std::size_t cdfEntries(std::size_t n) { return n + 1 + kCdfPadding; }
+  static std::size_t guideEntries(std::size_t n) { return n + 1; }
+  // Fills cdf (cdfEntries(n)) and guide (guideEntries(n)) for values; returns their integral.
   static double buildTable(std::span<const double> values, float* cdf, std::uint32_t* guide);
   double pdf(double x) const;
   double integral() const { return m_integral; }
-  std::size_t size() const { return m_guide.size(); }
+  std::size_t size() const { return m_n; }
   // Density of cell i on [0, 1) (the value sample() reports for it).
   double cellPdf(std::size_t i) const {
-    return m_integral > 0 ? densityBetween(m_cdf[i], m_cdf[i + 1]) : 0.0;
+    return m_integral > 0 ? densityBetween(m_cdf[i], m_cdf[i + 1], double(m_n)) : 0.0;
+  }
+
+  // The density a cell of a table of n cells (scale = double(n)) reports, from its two CDF
+  // entries.
+  static double densityBetween(float lower, float upper, double scale) {
+    return float((double(upper) - double(lower)) * scale);
   }
 
  private:
-  double densityBetween(float lower, float upper) const {
-    return densityBetween(lower, upper, m_guide.size());
-  }
+  CdfTable table() const { return CdfTable::over(m_cdf.data(), m_guide.data(), m_n); }
 
- public:
-  // The density a cell of a table of n cells reports, from its two CDF entries.
-  static double densityBetween(float lower, float upper, std::size_t n) {
-    return float((double(upper) - double(lower)) * double(n));
-  }
-
- private:
-
-  std::vector<float> m_cdf;            // size n + 1: the CDF at each cell's lower edge, then 1
-  std::vector<std::uint32_t> m_guide;  // m_guide[j]: the cell holding u = j / n
+  std::size_t m_n = 0;
+  std::vector<float> m_cdf;            // the CDF at each cell's lower edge, then 1 (and padding)
+  std::vector<std::uint32_t> m_guide;  // m_guide[j]: the cell holding u = j / n (and n - 1)
   double m_integral = 0;
 };
 
@@ -90,11 +97,14 @@ class Distribution2D {
   // arithmetic rather than through a row object: a sample's chain of dependent loads is the
   // cost of drawing from a probe's tables).
   CdfTable row(std::size_t v) const {
-    return {m_cdf.data() + v * (m_width + 1), m_guide.data() + v * m_width, m_width};
+    return {m_cdf.data() + v * Distribution1D::cdfEntries(m_width),
+            m_guide.data() + v * Distribution1D::guideEntries(m_width), std::uint32_t(m_width),
+            m_rowTable.scale, m_rowTable.invScale};
   }
   std::size_t m_width = 0, m_height = 0;
-  std::vector<float> m_cdf;            // height rows of width + 1
-  std::vector<std::uint32_t> m_guide;  // height rows of width
+  CdfTable m_rowTable{};  // the scales every row shares
+  std::vector<float> m_cdf;            // height rows of cdfEntries(width)
+  std::vector<std::uint32_t> m_guide;  // height rows of guideEntries(width)
   std::vector<double> m_rowIntegral;
   Distribution1D m_marginal;
 };

@@ -135,14 +135,14 @@ TEST_CASE("1D distribution search finds the cell a scan of the CDF finds",
   std::size_t checked = 0, longSpans = 0;
   for (const auto& values : tables) {
     const std::size_t n = values.size();
-    std::vector<float> cdf(n + 1);
-    std::vector<std::uint32_t> guide(n);
+    std::vector<float> cdf(Distribution1D::cdfEntries(n));
+    std::vector<std::uint32_t> guide(Distribution1D::guideEntries(n));
     Distribution1D::buildTable(values, cdf.data(), guide.data());
-    const CdfTable table{cdf.data(), guide.data(), n};
+    const CdfTable table = CdfTable::over(cdf.data(), guide.data(), n);
     for (std::size_t j = 0; j + 1 < n; ++j) longSpans += guide[j + 1] + 1 - guide[j] > 4;
     std::vector<double> us;
     for (int k = 0; k < 2000; ++k) us.push_back(rng.nextDouble());
-    for (float c : cdf) {
+    for (float c : std::span(cdf).first(n + 1)) {  // the entries, not the padding after them
       us.push_back(c);
       us.push_back(std::nextafter(double(c), 0.0));
       us.push_back(std::nextafter(double(c), 1.0));
