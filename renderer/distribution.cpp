@@ -5,6 +5,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#if defined(APPARATUS_AVX2_LANES)
+#include <immintrin.h>
+#endif
 
 namespace apparatus::renderer {
 namespace {
@@ -107,6 +110,129 @@ double Distribution1D::pdf(double x) const {
   if (m_integral <= 0) return 0;
   auto i = std::size_t(std::clamp(x * double(m_n), 0.0, double(m_n - 1)));
   return cellPdf(i);
+}
+
+#if defined(APPARATUS_AVX2_LANES)
+namespace {
+
+// a where mask, else b.
+APPARATUS_AVX2 inline __m256d pick(__m256d mask, __m256d a, __m256d b) {
+  return _mm256_blendv_pd(b, a, mask);
+}
+
+struct FourCells {
+  __m128i index;
+  __m256d x, pdf;
+};
+
+// Distribution1D::sampleTable for four u at once, operation for operation, so bit for bit. Lane
+// k searches the table whose CDF starts at t.cdf + cdfBase[k] and whose guide starts at
+// t.guide + guideBase[k] (all of n cells).
+APPARATUS_AVX2 FourCells sampleTableFour(const CdfTable& t, __m128i cdfBase, __m128i guideBase,
+                                         __m256d u) {
+  const __m256d zero = _mm256_setzero_pd(), scale = _mm256_set1_pd(t.scale);
+  const __m256d last = _mm256_set1_pd(t.scale - 1);
+  const __m256d oneMinusEpsilon = _mm256_set1_pd(kOneMinusEpsilon);
+  // j: std::max(u n, 0), then std::min(·, n - 1), each as the std:: function picks.
+  __m256d jd = _mm256_mul_pd(u, scale);
+  jd = pick(_mm256_cmp_pd(jd, zero, _CMP_LT_OQ), zero, jd);
+  jd = pick(_mm256_cmp_pd(last, jd, _CMP_LT_OQ), last, jd);
+  const __m128i g = _mm_add_epi32(guideBase, _mm256_cvttpd_epi32(jd));
+  const auto* guide = reinterpret_cast<const int*>(t.guide);
+  __m128i lo = _mm_i32gather_epi32(guide, g, 4);
+  const __m128i hi = _mm_min_epu32(_mm_add_epi32(_mm_i32gather_epi32(guide + 1, g, 4),
+                                                 _mm_set1_epi32(1)),
+                                   _mm_set1_epi32(int(t.n - 1)));
+  // The count over four entries from cdf[lo + 1] (in bounds for every lane, as in the scalar
+  // code), as 64-bit lanes of -1 per entry at or below u, then narrowed.
+  const __m128i first = _mm_add_epi32(_mm_add_epi32(cdfBase, lo), _mm_set1_epi32(1));
+  __m256i minusBelow = _mm256_setzero_si256();
+  for (int k = 0; k < 4; ++k) {
+    const __m256d c =
+        _mm256_cvtps_pd(_mm_i32gather_ps(t.cdf, _mm_add_epi32(first, _mm_set1_epi32(k)), 4));
+    minusBelow = _mm256_add_epi64(minusBelow, _mm256_castpd_si256(_mm256_cmp_pd(c, u, _CMP_LE_OQ)));
+  }
+  const __m128i below = _mm256_castsi256_si128(
+      _mm256_permutevar8x32_epi32(_mm256_sub_epi64(_mm256_setzero_si256(), minusBelow),
+                                  _mm256_setr_epi32(0, 2, 4, 6, 1, 3, 5, 7)));
+  __m128i i = _mm_min_epu32(_mm_add_epi32(lo, below), hi);
+  // Lanes whose stretch is longer than four cells halve it as the scalar code does.
+  const __m128i longStretch = _mm_cmpgt_epi32(_mm_sub_epi32(hi, lo), _mm_set1_epi32(4));
+  if (const int lanes = _mm_movemask_ps(_mm_castsi128_ps(longStretch))) {
+    alignas(16) std::uint32_t iv[4], lov[4], hiv[4], base[4];
+    alignas(32) double uv[4];
+    _mm_store_si128(reinterpret_cast<__m128i*>(iv), i);
+    _mm_store_si128(reinterpret_cast<__m128i*>(lov), lo);
+    _mm_store_si128(reinterpret_cast<__m128i*>(hiv), hi);
+    _mm_store_si128(reinterpret_cast<__m128i*>(base), cdfBase);
+    _mm256_store_pd(uv, u);
+    for (int k = 0; k < 4; ++k) {
+      if (!(lanes & (1 << k))) continue;
+      const float* cdf = t.cdf + base[k];
+      std::uint32_t a = lov[k], b = hiv[k];
+      while (a < b) {
+        const std::uint32_t mid = a + (b - a) / 2;
+        if (cdf[mid + 1] <= uv[k])
+          a = mid + 1;
+        else
+          b = mid;
+      }
+      iv[k] = a;
+    }
+    i = _mm_load_si128(reinterpret_cast<const __m128i*>(iv));
+  }
+  const __m128i at = _mm_add_epi32(cdfBase, i);
+  const __m256d lower = _mm256_cvtps_pd(_mm_i32gather_ps(t.cdf, at, 4));
+  const __m256d upper = _mm256_cvtps_pd(_mm_i32gather_ps(t.cdf + 1, at, 4));
+  const __m256d width = _mm256_sub_pd(upper, lower);
+  __m256d du = pick(_mm256_cmp_pd(width, zero, _CMP_GT_OQ),
+                    _mm256_div_pd(_mm256_sub_pd(u, lower), width), _mm256_set1_pd(0.5));
+  // std::clamp(du, 0, 1 - ε): du < 0 ? 0 : (1 - ε < du ? 1 - ε : du).
+  du = pick(_mm256_cmp_pd(du, zero, _CMP_LT_OQ), zero,
+            pick(_mm256_cmp_pd(oneMinusEpsilon, du, _CMP_LT_OQ), oneMinusEpsilon, du));
+  const __m256d cell = _mm256_add_pd(_mm256_cvtepi32_pd(i), du);
+  __m256d x = t.invScale > 0 ? _mm256_mul_pd(cell, _mm256_set1_pd(t.invScale))
+                             : _mm256_div_pd(cell, scale);
+  x = pick(_mm256_cmp_pd(oneMinusEpsilon, x, _CMP_LT_OQ), oneMinusEpsilon, x);
+  const __m256d pdf = _mm256_cvtps_pd(_mm256_cvtpd_ps(_mm256_mul_pd(width, scale)));
+  return {i, x, pdf};
+}
+
+APPARATUS_AVX2 void sampleFourAvx2(const CdfTable& marginal, const CdfTable& rows,
+                                   std::uint32_t cdfStride, std::uint32_t guideStride,
+                                   const double* rowIntegral, const double* u1, const double* u2,
+                                   Distribution2D::Sample* out) {
+  const __m128i zero = _mm_setzero_si128();
+  const FourCells r = sampleTableFour(marginal, zero, zero, _mm256_loadu_pd(u2));
+  alignas(16) std::uint32_t row[4];
+  _mm_store_si128(reinterpret_cast<__m128i*>(row), r.index);
+  for (std::uint32_t v : row) APPARATUS_CHECK(rowIntegral[v] > 0);
+  const FourCells c =
+      sampleTableFour(rows, _mm_mullo_epi32(r.index, _mm_set1_epi32(int(cdfStride))),
+                      _mm_mullo_epi32(r.index, _mm_set1_epi32(int(guideStride))),
+                      _mm256_loadu_pd(u1));
+  alignas(32) double u[4], v[4], pdf[4];
+  _mm256_store_pd(u, c.x);
+  _mm256_store_pd(v, r.x);
+  _mm256_store_pd(pdf, _mm256_mul_pd(r.pdf, c.pdf));
+  for (int k = 0; k < 4; ++k) out[k] = {u[k], v[k], pdf[k]};
+}
+
+}  // namespace
+#endif
+
+void Distribution2D::sampleFour(const double* u1, const double* u2, Sample* out,
+                                [[maybe_unused]] SimdLanes lanes) const {
+#if defined(APPARATUS_AVX2_LANES)
+  if (lanes == SimdLanes::Auto && cpuHasAvx2()) {
+    APPARATUS_CHECK(m_marginal.integral() > 0);
+    sampleFourAvx2(m_marginal.table(), row(0), std::uint32_t(Distribution1D::cdfEntries(m_width)),
+                   std::uint32_t(Distribution1D::guideEntries(m_width)), m_rowIntegral.data(), u1,
+                   u2, out);
+    return;
+  }
+#endif
+  for (int k = 0; k < 4; ++k) out[k] = sample(u1[k], u2[k]);
 }
 
 Distribution2D::Distribution2D(std::span<const double> values, std::size_t width,

@@ -15,6 +15,8 @@
 // multiple importance sampling the other strategy then covers it with weight 1).
 #pragma once
 
+#include "renderer/cpu_features.hpp"
+
 #include <cstddef>
 #include <cstdint>
 #include <span>
@@ -58,6 +60,7 @@ class Distribution1D {
   double pdf(double x) const;
   double integral() const { return m_integral; }
   std::size_t size() const { return m_n; }
+  CdfTable table() const { return CdfTable::over(m_cdf.data(), m_guide.data(), m_n); }
   // Density of cell i on [0, 1) (the value sample() reports for it).
   double cellPdf(std::size_t i) const {
     return m_integral > 0 ? densityBetween(m_cdf[i], m_cdf[i + 1], double(m_n)) : 0.0;
@@ -70,8 +73,6 @@ class Distribution1D {
   }
 
  private:
-  CdfTable table() const { return CdfTable::over(m_cdf.data(), m_guide.data(), m_n); }
-
   std::size_t m_n = 0;
   std::vector<float> m_cdf;            // the CDF at each cell's lower edge, then 1 (and padding)
   std::vector<std::uint32_t> m_guide;  // m_guide[j]: the cell holding u = j / n (and n - 1)
@@ -89,6 +90,11 @@ class Distribution2D {
     double pdf = 0;  // density on [0,1)^2
   };
   Sample sample(double u1, double u2) const;
+  // sample(u1[k], u2[k]) for k = 0..3, bit for bit. With AVX2 the four searches run side by
+  // side in vector registers, so that each one's chain of dependent loads and divisions
+  // overlaps the others' (a sample alone is bound by that chain's latency).
+  void sampleFour(const double* u1, const double* u2, Sample* out,
+                  SimdLanes lanes = SimdLanes::Auto) const;
   double pdf(double u, double v) const;
   double integral() const { return m_marginal.integral(); }
 

@@ -5,7 +5,11 @@
 #include "core/image_io.hpp"
 #include "core/trig.hpp"
 
+#include <algorithm>
 #include <cmath>
+#if defined(APPARATUS_AVX2_LANES)
+#include <immintrin.h>
+#endif
 
 namespace apparatus::renderer {
 
@@ -173,6 +177,118 @@ std::optional<EnvironmentLight::DirectionSample> EnvironmentLight::sampleDirecti
   out.u = s.u;
   out.v = s.v;
   return out;
+}
+
+#if defined(APPARATUS_AVX2_LANES)
+namespace {
+
+APPARATUS_AVX2 inline __m256d roundToInteger4(__m256d x) {
+  const __m256d shift = _mm256_set1_pd(0x1.8p52);
+  return _mm256_sub_pd(_mm256_add_pd(x, shift), shift);
+}
+
+// p x + c, as a Horner step of the scalar code rounds it (two roundings: there is no FMA here).
+APPARATUS_AVX2 inline __m256d step(__m256d p, __m256d x, double c) {
+  return _mm256_add_pd(_mm256_mul_pd(p, x), _mm256_set1_pd(c));
+}
+
+// core::sinCos2Pi in four lanes: the same operations in the same order, so the same bits.
+APPARATUS_AVX2 void sinCos2PiFour(__m256d u, __m256d& sinOut, __m256d& cosOut) {
+  const __m256d r = _mm256_sub_pd(u, roundToInteger4(u));
+  const __m256d t = _mm256_mul_pd(_mm256_set1_pd(4), r);
+  const __m256d q = roundToInteger4(t);
+  const __m256d a = _mm256_mul_pd(_mm256_sub_pd(t, q), _mm256_set1_pd(1.57079632679489661923));
+  const __m256d a2 = _mm256_mul_pd(a, a);
+  __m256d s = _mm256_set1_pd(-1.0 / 1307674368000.0);
+  s = step(s, a2, 1.0 / 6227020800.0);
+  s = step(s, a2, -1.0 / 39916800.0);
+  s = step(s, a2, 1.0 / 362880.0);
+  s = step(s, a2, -1.0 / 5040.0);
+  s = step(s, a2, 1.0 / 120.0);
+  s = step(s, a2, -1.0 / 6.0);
+  s = _mm256_add_pd(a, _mm256_mul_pd(_mm256_mul_pd(a, a2), s));
+  __m256d c = _mm256_set1_pd(1.0 / 20922789888000.0);
+  c = step(c, a2, -1.0 / 87178291200.0);
+  c = step(c, a2, 1.0 / 479001600.0);
+  c = step(c, a2, -1.0 / 3628800.0);
+  c = step(c, a2, 1.0 / 40320.0);
+  c = step(c, a2, -1.0 / 720.0);
+  c = step(c, a2, 1.0 / 24.0);
+  c = step(c, a2, -0.5);
+  c = _mm256_add_pd(_mm256_set1_pd(1.0), _mm256_mul_pd(a2, c));
+  const __m256i quadrant =
+      _mm256_and_si256(_mm256_cvtepi32_epi64(_mm256_cvttpd_epi32(q)), _mm256_set1_epi64x(3));
+  const __m256d swap = _mm256_castsi256_pd(
+      _mm256_cmpeq_epi64(_mm256_and_si256(quadrant, _mm256_set1_epi64x(1)), _mm256_set1_epi64x(1)));
+  const __m256i two = _mm256_set1_epi64x(2);
+  const __m256d sinSign =
+      _mm256_castsi256_pd(_mm256_slli_epi64(_mm256_and_si256(quadrant, two), 62));
+  const __m256d cosSign = _mm256_castsi256_pd(_mm256_slli_epi64(
+      _mm256_and_si256(_mm256_add_epi64(quadrant, _mm256_set1_epi64x(1)), two), 62));
+  sinOut = _mm256_xor_pd(_mm256_blendv_pd(s, c, swap), sinSign);
+  cosOut = _mm256_xor_pd(_mm256_blendv_pd(c, s, swap), cosSign);
+}
+
+// sampleDirection's steps after the 2D sample, for four of them.
+APPARATUS_AVX2 void directionsFour(const Distribution2D::Sample* s,
+                                   EnvironmentLight::DirectionSample* out, bool* ok) {
+  const __m256d u = _mm256_setr_pd(s[0].u, s[1].u, s[2].u, s[3].u);
+  const __m256d v = _mm256_setr_pd(s[0].v, s[1].v, s[2].v, s[3].v);
+  const __m256d pdf = _mm256_setr_pd(s[0].pdf, s[1].pdf, s[2].pdf, s[3].pdf);
+  __m256d sinPhi, cosPhi, sinTheta, cosTheta;
+  sinCos2PiFour(_mm256_sub_pd(u, _mm256_set1_pd(0.5)), sinPhi, cosPhi);
+  sinCos2PiFour(_mm256_mul_pd(_mm256_set1_pd(0.5), v), sinTheta, cosTheta);
+  const __m256d zero = _mm256_setzero_pd();
+  alignas(32) double x[4], z[4], y[4], solidPdf[4], none[4];
+  _mm256_store_pd(x, _mm256_mul_pd(sinTheta, sinPhi));
+  _mm256_store_pd(y, cosTheta);
+  _mm256_store_pd(z, _mm256_mul_pd(_mm256_xor_pd(sinTheta, _mm256_set1_pd(-0.0)), cosPhi));
+  _mm256_store_pd(solidPdf,
+                  _mm256_div_pd(pdf, _mm256_mul_pd(_mm256_set1_pd(2 * core::kPi * core::kPi),
+                                                   sinTheta)));
+  _mm256_store_pd(none, _mm256_or_pd(_mm256_cmp_pd(pdf, zero, _CMP_LE_OQ),
+                                     _mm256_cmp_pd(sinTheta, zero, _CMP_LE_OQ)));
+  for (int k = 0; k < 4; ++k) {
+    ok[k] = none[k] == 0;
+    out[k].dir = {x[k], y[k], z[k]};
+    out[k].pdf = solidPdf[k];
+    out[k].u = s[k].u;
+    out[k].v = s[k].v;
+  }
+}
+
+}  // namespace
+#endif
+
+void EnvironmentLight::sampleDirections(const double* u1, const double* u2, std::size_t count,
+                                        DirectionSample* out, bool* ok,
+                                        [[maybe_unused]] SimdLanes lanes) const {
+#if defined(APPARATUS_AVX2_LANES)
+  if (lanes == SimdLanes::Auto && cpuHasAvx2() && canSample()) {
+    for (std::size_t k = 0; k < count; k += 4) {
+      // A short last group repeats its first pair in the lanes it does not fill.
+      const std::size_t n = std::min<std::size_t>(4, count - k);
+      double a[4], b[4];
+      for (std::size_t l = 0; l < 4; ++l) {
+        a[l] = u1[k + (l < n ? l : 0)];
+        b[l] = u2[k + (l < n ? l : 0)];
+      }
+      Distribution2D::Sample s[4];
+      m_distribution.sampleFour(a, b, s);
+      DirectionSample d[4];
+      bool has[4];
+      directionsFour(s, d, has);
+      std::copy_n(d, n, out + k);
+      std::copy_n(has, n, ok + k);
+    }
+    return;
+  }
+#endif
+  for (std::size_t k = 0; k < count; ++k) {
+    const auto s = sampleDirection(u1[k], u2[k]);
+    ok[k] = s.has_value();
+    if (s) out[k] = *s;
+  }
 }
 
 std::optional<EnvironmentLight::Sample> EnvironmentLight::sample(double u1, double u2) const {

@@ -15,9 +15,9 @@
 #endif
 // The AVX2 integrand: GCC and Clang on x86-64 compile it for AVX2 (without FMA, so that it
 // rounds as SSE2 does) beside the baseline code, and it runs only where the processor has AVX2
-// (asked once, on the first call).
-#if defined(__x86_64__) && defined(__GNUC__)
-#define APPARATUS_AVX2_INTEGRAND 1
+// (renderer/cpu_features.hpp).
+#include "renderer/cpu_features.hpp"
+#if defined(APPARATUS_AVX2_LANES)
 #include <immintrin.h>
 #endif
 #include <bit>
@@ -92,8 +92,7 @@ inline __m128d select(__m128d mask, __m128d a, __m128d b) {
 }
 #endif
 
-#if defined(APPARATUS_AVX2_INTEGRAND)
-#define APPARATUS_AVX2 __attribute__((target("avx2")))
+#if defined(APPARATUS_AVX2_LANES)
 // expCut2 in four lanes: the same operations in 256-bit registers, so the same bits.
 APPARATUS_AVX2 inline __m256d expCut4(__m256d x) {
   const __m256d big = _mm256_set1_pd(0x1p52);
@@ -181,11 +180,6 @@ APPARATUS_AVX2 bool integrandAvx2(const IntegrandInputs& in, const Vec3& omega, 
     sum[l] = ((t[0] + t[1]) + t[2]) + t[3];
   }
   return true;
-}
-
-bool detectAvx2() {
-  __builtin_cpu_init();
-  return __builtin_cpu_supports("avx2");
 }
 #endif
 
@@ -710,12 +704,7 @@ void ProbeReflection::expectation(const Corners& c, Rgb* out) const {
 }
 
 bool ProbeReflection::hasAvx2() {
-#if defined(APPARATUS_AVX2_INTEGRAND)
-  static const bool has = detectAvx2();
-  return has;
-#else
-  return false;
-#endif
+  return cpuHasAvx2();
 }
 
 bool ProbeReflection::integrand(const Corners& c, const Vec3& omega, Rgb* out,
@@ -733,7 +722,7 @@ bool ProbeReflection::integrand(const Corners& c, const Vec3& omega, Rgb* out,
     return true;
   };
   bool any = false;
-#if defined(APPARATUS_AVX2_INTEGRAND)
+#if defined(APPARATUS_AVX2_LANES)
   if (lanes != Lanes::Sse2 && hasAvx2()) {
     IntegrandInputs in;
     for (int k = 0; k < 4; ++k) {

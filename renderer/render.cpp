@@ -162,12 +162,25 @@ struct PathScratch {
   SurfaceHit hit;  // the hit of a vertex after the first (the first's is the camera ray's)
 };
 
+// The light sample of a camera sample's first vertex, drawn with the other samples of its packet
+// (samplePixel): the numbers of its slot, and the sample drawn from input (u1, or u1 stretched
+// by the clear sides' share where the packet expected tracePath to take that share; -1 where
+// it drew none). tracePath uses the sample where it asks for the same input, else draws its own.
+struct FirstLight {
+  double u1 = 0, u2 = 0;
+  double input = -1;
+  bool ok = false;
+  EnvironmentLight::DirectionSample sample;
+};
+
 // A camera ray and what the packet it was traced in found: traced is false for a ray that
-// passes beside the object's bounding sphere (not traced, nor counted), hit is null for a miss.
+// passes beside the object's bounding sphere (not traced, nor counted), hit is null for a miss;
+// light, where not null, holds the first vertex's light sample.
 struct CameraRay {
   Ray ray;
   bool traced = false;
   const SurfaceHit* hit = nullptr;
+  const FirstLight* light = nullptr;
 };
 
 void tracePath(const FrameContext& ctx, PixelSampler& sampler, std::uint32_t sampleIndex,
@@ -313,7 +326,13 @@ void tracePath(const FrameContext& ctx, PixelSampler& sampler, std::uint32_t sam
     // after the first pass; the samples of a pixel that goes on all draw one again
     // (docs/renderer.md, "Light transport").
     double lu1, lu2;
-    sampler.next2D(lu1, lu2);
+    const FirstLight* drawn = vertex == 0 ? camera.light : nullptr;
+    if (drawn) {
+      lu1 = drawn->u1;
+      lu2 = drawn->u2;
+    } else {
+      sampler.next2D(lu1, lu2);
+    }
     const double share =
         probe && clearAbove && sampleIndex < ctx.lightShareSamples ? kClearLightShare : 1.0;
     bool drawLight = env.canSample();
@@ -324,8 +343,14 @@ void tracePath(const FrameContext& ctx, PixelSampler& sampler, std::uint32_t sam
         drawLight = false;
     }
     if (drawLight) {
+      std::optional<EnvironmentLight::DirectionSample> ls;
+      if (drawn && drawn->input == lu1) {
+        if (drawn->ok) ls = drawn->sample;
+      } else {
+        ls = env.sampleDirection(lu1, lu2);
+      }
       // The probe's radiance is looked up only for a direction the BSDF reflects.
-      if (auto ls = env.sampleDirection(lu1, lu2)) {
+      if (ls) {
         const double lightPdf = share * ls->pdf;  // the strategy's density per sample
         Vec3 wi = ctx.fromMap * ls->dir;
         Vec3 wiLocal = frame.toLocal(wi);
@@ -707,6 +732,49 @@ bool coverageUniform(const FrameContext& ctx, int x, int y, int width, std::uint
   return uniform;
 }
 
+// The first vertex's light samples of a packet's camera samples that hit the object (their
+// indices first..first+count-1), drawn side by side (EnvironmentLight::sampleDirections): one
+// alone spends most of its time waiting on its own chain of dependent steps. Each sample's
+// slot is drawn here, and its position moves past it. Whether tracePath will take the clear
+// sides' share is foreseen from the hit, without the probe's facing test; where the guess is
+// wrong tracePath draws the sample it needs itself, the same one.
+void drawFirstLights(const FrameContext& ctx, PixelSampler& sampler, std::uint32_t first,
+                     int count, const Ray* cameraRays, const bool* found, const SurfaceHit* hits,
+                     PixelSampler::Position* positions, FirstLight* lights) {
+  constexpr int kPacket = Geometry::kPacketRays;
+  double u1[kPacket], u2[kPacket];
+  int which[kPacket];
+  int n = 0;
+  for (int k = 0; k < count; ++k) {
+    if (!found[k]) continue;
+    FirstLight& light = lights[k];
+    sampler.resume(positions[k]);
+    sampler.next2D(light.u1, light.u2);
+    positions[k] = sampler.position();
+    light.input = -1;
+    light.ok = false;
+    const bool front = dot(hits[k].geometricNormal, -cameraRays[k].dir) >= 0;
+    const bool shared = ctx.probe && Geometry::leavesObject(hits[k], front) &&
+                        first + std::uint32_t(k) < ctx.lightShareSamples;
+    double u = light.u1;
+    if (shared) {
+      if (u >= kClearLightShare) continue;  // no light sample (tracePath, "Light sampling")
+      u /= kClearLightShare;
+    }
+    light.input = u;
+    u1[n] = u;
+    u2[n] = light.u2;
+    which[n++] = k;
+  }
+  EnvironmentLight::DirectionSample samples[kPacket];
+  bool ok[kPacket];
+  ctx.environment->sampleDirections(u1, u2, std::size_t(n), samples, ok);
+  for (int i = 0; i < n; ++i) {
+    lights[which[i]].ok = ok[i];
+    lights[which[i]].sample = samples[i];
+  }
+}
+
 // Pixel (x, y)'s samples from index acc.n up to `target`, in packets of camera rays: the
 // filter offsets of a packet's samples are drawn and its camera rays traced together, then each
 // sample's path continues where its stream left off, so every sample draws the numbers it
@@ -723,6 +791,7 @@ void samplePixel(const FrameContext& ctx, PixelSampler& sampler, int x, int y,
   bool traced[kPacket], found[kPacket];
   SurfaceHit hits[kPacket];
   PixelSampler::Position positions[kPacket];
+  FirstLight lights[kPacket];
   while (acc.n < target) {
     const int count = int(std::min<std::uint32_t>(kPacket, target - acc.n));
     for (int k = 0; k < count; ++k) {
@@ -732,6 +801,8 @@ void samplePixel(const FrameContext& ctx, PixelSampler& sampler, int x, int y,
       traced[k] = !geometry.cannotHit(cameraRays[k]);
     }
     geometry.intersectPacket({cameraRays, std::size_t(count)}, traced, hits, found);
+    if (ctx.environment->canSample()) drawFirstLights(ctx, sampler, acc.n, count, cameraRays,
+                                                        found, hits, positions, lights);
     for (int k = 0; k < count; ++k, ++acc.n) {
       sampler.resume(positions[k]);
       s.radiance = s.background = Rgb{};
@@ -739,7 +810,9 @@ void samplePixel(const FrameContext& ctx, PixelSampler& sampler, int x, int y,
       s.rays = 0;
       for (int l = 0; l < ctx.layerCount; ++l) s.layers[l] = Rgb{};
       tracePath(ctx, sampler, acc.n, rasterX[k], rasterY[k],
-                {cameraRays[k], traced[k], found[k] ? &hits[k] : nullptr}, s, scratch);
+                {cameraRays[k], traced[k], found[k] ? &hits[k] : nullptr,
+                 found[k] && ctx.environment->canSample() ? &lights[k] : nullptr},
+                s, scratch);
       rays += s.rays;
       auto b = std::min<std::uint32_t>(kMaxBlocks - 1, acc.n / acc.blockSize);
       for (int c = 0; c < 3; ++c) {

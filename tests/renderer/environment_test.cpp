@@ -3,13 +3,17 @@
 #include "chi_square.hpp"
 #include "core/error.hpp"
 #include "core/rng.hpp"
+#include "renderer/cpu_features.hpp"
 #include "renderer/distribution.hpp"
 #include "renderer/procedural_environment.hpp"
 #include "support/run_command.hpp"
 
 #include <catch2/catch.hpp>
 
+#include <bit>
 #include <cmath>
+#include <memory>
+#include <tuple>
 
 using namespace apparatus;
 using namespace apparatus::renderer;
@@ -160,6 +164,109 @@ TEST_CASE("1D distribution search finds the cell a scan of the CDF finds",
   }
   CHECK(checked > 80000);
   CHECK(longSpans > 0);  // the halving path is reached too, not only the counting one
+}
+
+namespace {
+
+bool sameBits(double a, double b) {
+  return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
+}
+
+// Uniform pairs, then the corners of the unit square and numbers just inside them.
+std::vector<std::pair<double, double>> testPairs(core::Pcg32& rng, int count) {
+  std::vector<std::pair<double, double>> pairs;
+  for (int k = 0; k < count; ++k) pairs.emplace_back(rng.nextDouble(), rng.nextDouble());
+  const double edges[] = {0.0, 0x1p-40, 0.5, std::nextafter(1.0, 0.0)};
+  for (double a : edges)
+    for (double b : edges) pairs.emplace_back(a, b);
+  return pairs;
+}
+
+}  // namespace
+
+TEST_CASE("four 2D samples side by side are the samples drawn one at a time to the bit",
+          "[renderer][environment]") {
+  // Power-of-two and other sizes (their x is a product by 1/n or a quotient); rows of spikes
+  // among long empty runs, so that both the counted search and the halving one are reached in
+  // the vector lanes.
+  INFO("AVX2: " << cpuHasAvx2());
+  core::Pcg32 rng(23);
+  for (auto [w, h] : {std::pair{64, 32}, std::pair{90, 45}, std::pair{512, 256}, std::pair{7, 3}}) {
+    std::vector<double> values(std::size_t(w) * std::size_t(h));
+    for (double& x : values) {
+      const double r = rng.nextDouble();
+      x = r < 0.5 ? 0.0 : r < 0.97 ? rng.nextDouble() : 1e3 * rng.nextDouble();
+    }
+    values[rng.nextU32() % values.size()] += 1;
+    const Distribution2D dist(values, std::size_t(w), std::size_t(h));
+    // Which conditional searches halve a stretch: rebuilt from the same values.
+    std::vector<std::vector<std::uint32_t>> guides(static_cast<std::size_t>(h));
+    for (int v = 0; v < h; ++v) {
+      std::vector<float> cdf(Distribution1D::cdfEntries(std::size_t(w)));
+      guides[std::size_t(v)].resize(Distribution1D::guideEntries(std::size_t(w)));
+      Distribution1D::buildTable(std::span(values).subspan(std::size_t(v * w), std::size_t(w)),
+                                 cdf.data(), guides[std::size_t(v)].data());
+    }
+    const auto pairs = testPairs(rng, 4000);
+    std::size_t halved = 0;
+    for (std::size_t k = 0; k + 4 <= pairs.size(); k += 4) {
+      double u1[4], u2[4];
+      for (int l = 0; l < 4; ++l) std::tie(u1[l], u2[l]) = pairs[k + std::size_t(l)];
+      Distribution2D::Sample four[4];
+      dist.sampleFour(u1, u2, four);
+      for (int l = 0; l < 4; ++l) {
+        const auto one = dist.sample(u1[l], u2[l]);
+        CAPTURE(w, h, u1[l], u2[l]);
+        REQUIRE(sameBits(four[l].u, one.u));
+        REQUIRE(sameBits(four[l].v, one.v));
+        REQUIRE(sameBits(four[l].pdf, one.pdf));
+        const auto& g = guides[std::min(std::size_t(one.v * h), std::size_t(h - 1))];
+        const auto j = std::min(std::size_t(u1[l] * w), std::size_t(w - 1));
+        halved += std::min<std::uint32_t>(g[j + 1] + 1, std::uint32_t(w - 1)) - g[j] > 4;
+      }
+    }
+    if (w >= 64) CHECK(halved > 0);
+  }
+}
+
+TEST_CASE("light samples drawn four at a time are the samples drawn one at a time to the bit",
+          "[renderer][environment]") {
+  // The shipped probe, a structured one of another size (with a black band: directions that
+  // have no sample), and a count that leaves a short last group.
+  INFO("AVX2: " << cpuHasAvx2());
+  core::Pcg32 rng(29);
+  std::vector<EnvironmentLight> probes;
+  probes.push_back(
+      EnvironmentLight::load(std::string(APPARATUS_SOURCE_DIR) + "/assets/envmaps/venice.exr", 1.0));
+  probes.emplace_back(structuredProbe(96, 40), 1.5);
+  for (const EnvironmentLight& env : probes) {
+    const auto pairs = testPairs(rng, 20003);
+    std::vector<double> u1, u2;
+    for (auto [a, b] : pairs) {
+      u1.push_back(a);
+      u2.push_back(b);
+    }
+    std::vector<EnvironmentLight::DirectionSample> out(pairs.size());
+    std::unique_ptr<bool[]> ok(new bool[pairs.size()]);
+    env.sampleDirections(u1.data(), u2.data(), pairs.size(), out.data(), ok.get());
+    std::size_t none = 0;
+    for (std::size_t k = 0; k < pairs.size(); ++k) {
+      const auto one = env.sampleDirection(u1[k], u2[k]);
+      CAPTURE(env.width(), u1[k], u2[k]);
+      REQUIRE(ok[k] == one.has_value());
+      if (!one) {
+        ++none;
+        continue;
+      }
+      REQUIRE(sameBits(out[k].dir.x, one->dir.x));
+      REQUIRE(sameBits(out[k].dir.y, one->dir.y));
+      REQUIRE(sameBits(out[k].dir.z, one->dir.z));
+      REQUIRE(sameBits(out[k].pdf, one->pdf));
+      REQUIRE(sameBits(out[k].u, one->u));
+      REQUIRE(sameBits(out[k].v, one->v));
+    }
+    CHECK(none < pairs.size() / 100);
+  }
 }
 
 TEST_CASE("environment sampling matches its pdf (chi-square) and the pdf integrates to one",
