@@ -162,12 +162,23 @@ struct PathScratch {
   SurfaceHit hit;  // the hit of a vertex after the first (the first's is the camera ray's)
 };
 
+// The numbers a camera sample's first vertex draws, slots 0 to 3 of its stream, drawn for a
+// packet's samples together (samplePixel): the pixel-filter pair, the light sample's pair, the
+// BSDF sample's triple and the roulette number.
+constexpr PixelSampler::SlotShape kFirstSlots[] = {
+    PixelSampler::SlotShape::Pair, PixelSampler::SlotShape::Pair,
+    PixelSampler::SlotShape::Triple, PixelSampler::SlotShape::Single};
+constexpr int kFirstNumbers = 8;
+struct FirstNumbers {
+  double filter[2], light[2], bsdf[3], roulette;
+};
+static_assert(sizeof(FirstNumbers) == kFirstNumbers * sizeof(double));
+
 // The light sample of a camera sample's first vertex, drawn with the other samples of its packet
-// (samplePixel): the numbers of its slot, and the sample drawn from input (u1, or u1 stretched
-// by the clear sides' share where the packet expected tracePath to take that share; -1 where
-// it drew none). tracePath uses the sample where it asks for the same input, else draws its own.
+// (samplePixel): the sample drawn from input (the light pair's u1, or u1 stretched by the clear
+// sides' share where the packet expected tracePath to take that share; -1 where it drew none).
+// tracePath uses the sample where it asks for the same input, else draws its own.
 struct FirstLight {
-  double u1 = 0, u2 = 0;
   double input = -1;
   bool ok = false;
   EnvironmentLight::DirectionSample sample;
@@ -175,11 +186,13 @@ struct FirstLight {
 
 // A camera ray and what the packet it was traced in found: traced is false for a ray that
 // passes beside the object's bounding sphere (not traced, nor counted), hit is null for a miss;
-// light, where not null, holds the first vertex's light sample.
+// numbers are its sample's first-vertex numbers, and light, where not null, holds the first
+// vertex's light sample.
 struct CameraRay {
   Ray ray;
   bool traced = false;
   const SurfaceHit* hit = nullptr;
+  const FirstNumbers* numbers = nullptr;
   const FirstLight* light = nullptr;
 };
 
@@ -325,11 +338,13 @@ void tracePath(const FrameContext& ctx, PixelSampler& sampler, std::uint32_t sam
     // best. The light sample took about a quarter of a study frame's time and most pixels stop
     // after the first pass; the samples of a pixel that goes on all draw one again
     // (docs/renderer.md, "Light transport").
-    double lu1, lu2;
+    // The first vertex's numbers were drawn with its packet's; a later vertex draws its own.
+    const FirstNumbers* first = vertex == 0 ? camera.numbers : nullptr;
     const FirstLight* drawn = vertex == 0 ? camera.light : nullptr;
-    if (drawn) {
-      lu1 = drawn->u1;
-      lu2 = drawn->u2;
+    double lu1, lu2;
+    if (first) {
+      lu1 = first->light[0];
+      lu2 = first->light[1];
     } else {
       sampler.next2D(lu1, lu2);
     }
@@ -396,8 +411,16 @@ void tracePath(const FrameContext& ctx, PixelSampler& sampler, std::uint32_t sam
 
     // BSDF sampling.
     double bu1, bu2, lobeU;
-    sampler.next3D(bu1, bu2, lobeU);
-    double rouletteU = sampler.next1D();
+    double rouletteU;
+    if (first) {
+      bu1 = first->bsdf[0];
+      bu2 = first->bsdf[1];
+      lobeU = first->bsdf[2];
+      rouletteU = first->roulette;
+    } else {
+      sampler.next3D(bu1, bu2, lobeU);
+      rouletteU = sampler.next1D();
+    }
     auto bs = bsdf.sampleWithLayers(woLocal, bu1, bu2, lobeU, setSizes, layerParts);
     const bool continues = bs && bs->pdf > 0 && bs->wi.z > 0;
     if (probe) {
@@ -669,12 +692,10 @@ enum PixelFlags : std::uint8_t { kRadianceVaries = 1, kCoverageVaries = 2 };
 
 // Starts sample `index` of pixel (x, y): its pixel-filter pair, drawn first, gives the raster
 // position of its camera ray.
-void startCameraSample(const FrameContext& ctx, PixelSampler& sampler, int x, int y,
-                       std::uint32_t index, double& rasterX, double& rasterY) {
+// The raster position of pixel (x, y)'s camera ray for pixel-filter pair (fx, fy).
+void cameraRaster(const FrameContext& ctx, int x, int y, double fx, double fy, double& rasterX,
+                  double& rasterY) {
   const RenderSettings& settings = *ctx.settings;
-  sampler.startSample(index);
-  double fx, fy;
-  sampler.next2D(fx, fy);
   double dx, dy;
   if (settings.filter == PixelFilter::Box) {
     dx = fx - 0.5;
@@ -685,6 +706,14 @@ void startCameraSample(const FrameContext& ctx, PixelSampler& sampler, int x, in
   }
   rasterX = x + 0.5 + dx;
   rasterY = y + 0.5 + dy;
+}
+
+void startCameraSample(const FrameContext& ctx, PixelSampler& sampler, int x, int y,
+                       std::uint32_t index, double& rasterX, double& rasterY) {
+  sampler.startSample(index);
+  double fx, fy;
+  sampler.next2D(fx, fy);
+  cameraRaster(ctx, x, y, fx, fy, rasterX, rasterY);
 }
 
 // Traces the camera rays of pixel (x, y)'s samples from..to-1 alone, without their paths, in
@@ -734,13 +763,13 @@ bool coverageUniform(const FrameContext& ctx, int x, int y, int width, std::uint
 
 // The first vertex's light samples of a packet's camera samples that hit the object (their
 // indices first..first+count-1), drawn side by side (EnvironmentLight::sampleDirections): one
-// alone spends most of its time waiting on its own chain of dependent steps. Each sample's
-// slot is drawn here, and its position moves past it. Whether tracePath will take the clear
+// alone spends most of its time waiting on its own chain of dependent steps. Whether tracePath
+// will take the clear
 // sides' share is foreseen from the hit, without the probe's facing test; where the guess is
 // wrong tracePath draws the sample it needs itself, the same one.
-void drawFirstLights(const FrameContext& ctx, PixelSampler& sampler, std::uint32_t first,
-                     int count, const Ray* cameraRays, const bool* found, const SurfaceHit* hits,
-                     PixelSampler::Position* positions, FirstLight* lights) {
+void drawFirstLights(const FrameContext& ctx, std::uint32_t first, int count,
+                     const Ray* cameraRays, const bool* found, const SurfaceHit* hits,
+                     const FirstNumbers* numbers, FirstLight* lights) {
   constexpr int kPacket = Geometry::kPacketRays;
   double u1[kPacket], u2[kPacket];
   int which[kPacket];
@@ -748,22 +777,19 @@ void drawFirstLights(const FrameContext& ctx, PixelSampler& sampler, std::uint32
   for (int k = 0; k < count; ++k) {
     if (!found[k]) continue;
     FirstLight& light = lights[k];
-    sampler.resume(positions[k]);
-    sampler.next2D(light.u1, light.u2);
-    positions[k] = sampler.position();
     light.input = -1;
     light.ok = false;
     const bool front = dot(hits[k].geometricNormal, -cameraRays[k].dir) >= 0;
     const bool shared = ctx.probe && Geometry::leavesObject(hits[k], front) &&
                         first + std::uint32_t(k) < ctx.lightShareSamples;
-    double u = light.u1;
+    double u = numbers[k].light[0];
     if (shared) {
       if (u >= kClearLightShare) continue;  // no light sample (tracePath, "Light sampling")
       u /= kClearLightShare;
     }
     light.input = u;
     u1[n] = u;
-    u2[n] = light.u2;
+    u2[n] = numbers[k].light[1];
     which[n++] = k;
   }
   EnvironmentLight::DirectionSample samples[kPacket];
@@ -776,9 +802,10 @@ void drawFirstLights(const FrameContext& ctx, PixelSampler& sampler, std::uint32
 }
 
 // Pixel (x, y)'s samples from index acc.n up to `target`, in packets of camera rays: the
-// filter offsets of a packet's samples are drawn and its camera rays traced together, then each
-// sample's path continues where its stream left off, so every sample draws the numbers it
-// would draw alone (and finds the same hits, but for the last bit of rare ones: see
+// first-vertex numbers of a packet's samples are drawn together (kFirstSlots), its camera rays
+// traced together and the light samples of those that hit drawn together, then each sample's
+// path continues where its stream left off, so every sample draws the numbers it would draw
+// alone (and finds the same hits, but for the last bit of rare ones: see
 // Geometry::intersectPacket).
 void samplePixel(const FrameContext& ctx, PixelSampler& sampler, int x, int y,
                  PixelAccumulator& acc, std::uint32_t target, std::uint64_t& rays) {
@@ -791,18 +818,19 @@ void samplePixel(const FrameContext& ctx, PixelSampler& sampler, int x, int y,
   bool traced[kPacket], found[kPacket];
   SurfaceHit hits[kPacket];
   PixelSampler::Position positions[kPacket];
+  FirstNumbers numbers[kPacket];
   FirstLight lights[kPacket];
   while (acc.n < target) {
     const int count = int(std::min<std::uint32_t>(kPacket, target - acc.n));
+    sampler.drawLeadingSlots(acc.n, count, kFirstSlots, &numbers[0].filter[0], positions);
     for (int k = 0; k < count; ++k) {
-      startCameraSample(ctx, sampler, x, y, acc.n + std::uint32_t(k), rasterX[k], rasterY[k]);
-      positions[k] = sampler.position();
+      cameraRaster(ctx, x, y, numbers[k].filter[0], numbers[k].filter[1], rasterX[k], rasterY[k]);
       cameraRays[k] = ctx.camera.generate(rasterX[k], rasterY[k]);
       traced[k] = !geometry.cannotHit(cameraRays[k]);
     }
     geometry.intersectPacket({cameraRays, std::size_t(count)}, traced, hits, found);
-    if (ctx.environment->canSample()) drawFirstLights(ctx, sampler, acc.n, count, cameraRays,
-                                                        found, hits, positions, lights);
+    if (ctx.environment->canSample())
+      drawFirstLights(ctx, acc.n, count, cameraRays, found, hits, numbers, lights);
     for (int k = 0; k < count; ++k, ++acc.n) {
       sampler.resume(positions[k]);
       s.radiance = s.background = Rgb{};
@@ -810,7 +838,7 @@ void samplePixel(const FrameContext& ctx, PixelSampler& sampler, int x, int y,
       s.rays = 0;
       for (int l = 0; l < ctx.layerCount; ++l) s.layers[l] = Rgb{};
       tracePath(ctx, sampler, acc.n, rasterX[k], rasterY[k],
-                {cameraRays[k], traced[k], found[k] ? &hits[k] : nullptr,
+                {cameraRays[k], traced[k], found[k] ? &hits[k] : nullptr, &numbers[k],
                  found[k] && ctx.environment->canSample() ? &lights[k] : nullptr},
                 s, scratch);
       rays += s.rays;

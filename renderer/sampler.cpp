@@ -1,5 +1,10 @@
 #include "renderer/sampler.hpp"
 
+#include <algorithm>
+#if defined(APPARATUS_AVX2_LANES)
+#include <immintrin.h>
+#endif
+
 namespace apparatus::renderer {
 namespace {
 
@@ -151,6 +156,144 @@ void PixelSampler::next2D(double& u1, double& u2) {
   // Full 32-bit resolution; the jitter inside the finest stratum is left to the scramble.
   u1 = double(x) * kToUnit;
   u2 = double(y) * kToUnit;
+}
+
+int PixelSampler::numbersIn(std::span<const SlotShape> shapes) {
+  int n = 0;
+  for (SlotShape shape : shapes) n += shape == SlotShape::Pair ? 2 : shape == SlotShape::Triple ? 3 : 1;
+  return n;
+}
+
+#if defined(APPARATUS_AVX2_LANES)
+namespace {
+
+// laineKarras, reverseBits, a byte-table lookup and the conversion to [0, 1) in eight lanes:
+// integer operations, so the same bits as the scalar ones.
+APPARATUS_AVX2 inline __m256i times(__m256i v, std::uint32_t c) {
+  return _mm256_mullo_epi32(v, _mm256_set1_epi32(int(c)));
+}
+
+APPARATUS_AVX2 inline __m256i laineKarras8(__m256i x, std::uint32_t seed) {
+  x = _mm256_xor_si256(x, times(x, 0x3d20adeau));
+  x = _mm256_add_epi32(x, _mm256_set1_epi32(int(seed)));
+  x = times(x, (seed >> 16) | 1u);
+  x = _mm256_xor_si256(x, times(x, 0x05526c56u));
+  return _mm256_xor_si256(x, times(x, 0x53a22864u));
+}
+
+APPARATUS_AVX2 inline __m256i reverseBits8(__m256i x) {
+  // Each byte's bits reversed through a nibble table, then the bytes of each lane reversed.
+  const __m256i nibbles = _mm256_setr_epi8(0x0, 0x8, 0x4, 0xc, 0x2, 0xa, 0x6, 0xe, 0x1, 0x9, 0x5,
+                                           0xd, 0x3, 0xb, 0x7, 0xf, 0x0, 0x8, 0x4, 0xc, 0x2, 0xa,
+                                           0x6, 0xe, 0x1, 0x9, 0x5, 0xd, 0x3, 0xb, 0x7, 0xf);
+  const __m256i low = _mm256_set1_epi8(0x0f);
+  const __m256i lo = _mm256_shuffle_epi8(nibbles, _mm256_and_si256(x, low));
+  const __m256i hi = _mm256_shuffle_epi8(nibbles, _mm256_and_si256(_mm256_srli_epi16(x, 4), low));
+  const __m256i bytes = _mm256_or_si256(_mm256_slli_epi16(lo, 4), hi);
+  const __m256i order = _mm256_setr_epi8(3, 2, 1, 0, 7, 6, 5, 4, 11, 10, 9, 8, 15, 14, 13, 12, 3, 2,
+                                         1, 0, 7, 6, 5, 4, 11, 10, 9, 8, 15, 14, 13, 12);
+  return _mm256_shuffle_epi8(bytes, order);
+}
+
+APPARATUS_AVX2 inline __m256i lookup8(const ByteTables& table, __m256i x) {
+  const auto* t = reinterpret_cast<const int*>(&table.t[0][0]);
+  const __m256i byte = _mm256_set1_epi32(0xff);
+  __m256i r = _mm256_i32gather_epi32(t, _mm256_and_si256(x, byte), 4);
+  for (int b = 1; b < 4; ++b) {
+    const __m256i index = _mm256_add_epi32(_mm256_and_si256(_mm256_srli_epi32(x, 8 * b), byte),
+                                           _mm256_set1_epi32(256 * b));
+    r = _mm256_xor_si256(r, _mm256_i32gather_epi32(t, index, 4));
+  }
+  return r;
+}
+
+// double(x) * 2^-32 of the eight unsigned lanes, in two halves: x - 2^31 as a signed integer is
+// exact in a double, and so is adding 2^31 back.
+APPARATUS_AVX2 inline void toUnit8(__m256i x, double* out) {
+  const __m256i flipped = _mm256_xor_si256(x, _mm256_set1_epi32(int(0x80000000u)));
+  const __m256d offset = _mm256_set1_pd(0x1p31), unit = _mm256_set1_pd(kToUnit);
+  const __m256d a = _mm256_add_pd(_mm256_cvtepi32_pd(_mm256_castsi256_si128(flipped)), offset);
+  const __m256d b = _mm256_add_pd(_mm256_cvtepi32_pd(_mm256_extracti128_si256(flipped, 1)), offset);
+  _mm256_storeu_pd(out, _mm256_mul_pd(a, unit));
+  _mm256_storeu_pd(out + 4, _mm256_mul_pd(b, unit));
+}
+
+// The Sobol slots of PixelSampler::drawLeadingSlots, eight samples at a time (h, h2: the slots'
+// scrambling seeds).
+APPARATUS_AVX2 void drawSobolSlotsAvx2(const std::uint64_t* h, const std::uint64_t* h2,
+                                       std::uint32_t first, int count,
+                                       std::span<const PixelSampler::SlotShape> shapes,
+                                       double* out) {
+  using Shape = PixelSampler::SlotShape;
+  const int stride = PixelSampler::numbersIn(shapes);
+  for (int k0 = 0; k0 < count; k0 += 8) {
+    alignas(32) std::uint32_t index[8];
+    for (int l = 0; l < 8; ++l) index[l] = first + std::uint32_t(std::min(k0 + l, count - 1));
+    const __m256i reversed =
+        reverseBits8(_mm256_load_si256(reinterpret_cast<const __m256i*>(index)));
+    const int lanesHere = std::min(8, count - k0);
+    int offset = 0;
+    for (std::size_t d = 0; d < shapes.size(); ++d) {
+      const __m256i r = laineKarras8(reversed, std::uint32_t(h[d]));
+      alignas(32) double values[3][8];
+      toUnit8(reverseBits8(laineKarras8(reverseBits8(r), std::uint32_t(h[d] >> 32))), values[0]);
+      int n = 1;
+      if (shapes[d] != Shape::Single) {
+        toUnit8(reverseBits8(laineKarras8(lookup8(kSecondReversed, r), std::uint32_t(h2[d]))),
+                values[1]);
+        n = 2;
+      }
+      if (shapes[d] == Shape::Triple) {
+        toUnit8(reverseBits8(laineKarras8(lookup8(kThirdReversed, r), std::uint32_t(h2[d] >> 32))),
+                values[2]);
+        n = 3;
+      }
+      for (int l = 0; l < lanesHere; ++l)
+        for (int c = 0; c < n; ++c) out[(k0 + l) * stride + offset + c] = values[c][l];
+      offset += n;
+    }
+  }
+}
+
+}  // namespace
+#endif
+
+void PixelSampler::drawLeadingSlots(std::uint32_t first, int count,
+                                    std::span<const SlotShape> shapes, double* out,
+                                    Position* after, [[maybe_unused]] SimdLanes lanes) {
+  const int stride = numbersIn(shapes);
+  const auto slots = std::uint32_t(shapes.size());
+#if defined(APPARATUS_AVX2_LANES)
+  if (lanes == SimdLanes::Auto && cpuHasAvx2() && m_kind == SamplerKind::Sobol && slots > 0 &&
+      slots <= kMaxSobolPairs) {
+    slotSeeds(slots - 1);  // hashes every slot up to the last
+    std::uint64_t h[kMaxSobolPairs], h2[kMaxSobolPairs];
+    for (std::uint32_t d = 0; d < slots; ++d) {
+      h[d] = m_slots[d].h;
+      h2[d] = m_slots[d].h2;
+    }
+    drawSobolSlotsAvx2(h, h2, first, count, shapes, out);
+    for (int k = 0; k < count; ++k)
+      after[k] = {first + std::uint32_t(k), slots, core::Pcg32(), false};
+    return;
+  }
+#endif
+  for (int k = 0; k < count; ++k) {
+    startSample(first + std::uint32_t(k));
+    double* o = out + k * stride;
+    for (SlotShape shape : shapes) {
+      if (shape == SlotShape::Pair) {
+        next2D(o[0], o[1]);
+        o += 2;
+      } else if (shape == SlotShape::Triple) {
+        next3D(o[0], o[1], o[2]);
+        o += 3;
+      } else {
+        *o++ = next1D();
+      }
+    }
+    after[k] = position();
+  }
 }
 
 }  // namespace apparatus::renderer

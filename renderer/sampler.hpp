@@ -11,8 +11,10 @@
 #pragma once
 
 #include "core/rng.hpp"
+#include "renderer/cpu_features.hpp"
 
 #include <cstdint>
+#include <span>
 
 namespace apparatus::renderer {
 
@@ -64,6 +66,17 @@ class PixelSampler {
   void next3D(double& u1, double& u2, double& u3);
   // The first number of what next2D would return (the slot is used up the same way).
   double next1D();
+
+  // The first slots of samples first..first+count-1, drawn together: for each sample in turn,
+  // the numbers next2D (Pair), next3D (Triple) or next1D (Single) would draw for slots 0, 1, ...
+  // in the order of `shapes` (2, 3 or 1 numbers each), written one sample after another to out;
+  // after[k] is where sample first + k's stream then stands. The same bits as drawing them one
+  // at a time; Sobol slots are computed for eight samples side by side where the processor
+  // has AVX2.
+  enum class SlotShape { Pair, Triple, Single };
+  static int numbersIn(std::span<const SlotShape> shapes);
+  void drawLeadingSlots(std::uint32_t first, int count, std::span<const SlotShape> shapes,
+                        double* out, Position* after, SimdLanes lanes = SimdLanes::Auto);
 
  private:
   // The scrambling seeds of slot d depend only on the pixel's seed and d, not on the sample:

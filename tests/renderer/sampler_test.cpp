@@ -1,5 +1,6 @@
 // Per-pixel sample streams: power-of-two prefixes are (0, m, 2)-nets in every dimension pair,
 // streams are reproducible, and different pixels and pairs are decorrelated.
+#include "renderer/cpu_features.hpp"
 #include "renderer/sampler.hpp"
 
 #include <catch2/catch.hpp>
@@ -217,4 +218,58 @@ TEST_CASE("a sample resumed from its position continues its stream unchanged",
       }
     }
   }
+}
+
+TEST_CASE("leading slots drawn for many samples at once are the slots drawn one at a time",
+          "[renderer][sampler]") {
+  // The integrator draws the first vertex's slots of a packet's samples together (eight side
+  // by side with AVX2): every number must be the one a sample drawn alone gets, to the bit, and
+  // each stream must then go on as it would have (past kMaxSobolPairs too).
+  INFO("AVX2: " << cpuHasAvx2());
+  using Shape = PixelSampler::SlotShape;
+  const std::vector<std::vector<Shape>> layouts = {
+      {Shape::Pair, Shape::Pair, Shape::Triple, Shape::Single},
+      {Shape::Single},
+      {Shape::Triple, Shape::Pair, Shape::Single, Shape::Triple, Shape::Pair}};
+  for (auto kind : {SamplerKind::Sobol, SamplerKind::Independent})
+    for (const auto& shapes : layouts)
+      for (std::uint32_t first : {0u, 5u, 1000u, 0x7ffffff9u, 0xfffffff0u})
+        for (int count : {1, 7, 8, 9, 16}) {
+          CAPTURE(int(kind), shapes.size(), first, count);
+          PixelSampler batch(0x1234'5678'9abcull + first, kind);
+          PixelSampler alone(0x1234'5678'9abcull + first, kind);
+          const int stride = PixelSampler::numbersIn(shapes);
+          std::vector<double> numbers(std::size_t(stride * count));
+          std::vector<PixelSampler::Position> after(static_cast<std::size_t>(count));
+          batch.drawLeadingSlots(first, count, shapes, numbers.data(), after.data());
+          for (int k = 0; k < count; ++k) {
+            alone.startSample(first + std::uint32_t(k));
+            const double* got = numbers.data() + k * stride;
+            for (Shape shape : shapes) {
+              double a = 0, b = 0, c = 0;
+              if (shape == Shape::Pair) {
+                alone.next2D(a, b);
+                REQUIRE(got[0] == a);
+                REQUIRE(got[1] == b);
+                got += 2;
+              } else if (shape == Shape::Triple) {
+                alone.next3D(a, b, c);
+                REQUIRE(got[0] == a);
+                REQUIRE(got[1] == b);
+                REQUIRE(got[2] == c);
+                got += 3;
+              } else {
+                REQUIRE(*got++ == alone.next1D());
+              }
+            }
+            batch.resume(after[std::size_t(k)]);
+            for (std::uint32_t d = 0; d < PixelSampler::kMaxSobolPairs + 2; ++d) {
+              double a1, a2, b1, b2;
+              alone.next2D(a1, a2);
+              batch.next2D(b1, b2);
+              REQUIRE(a1 == b1);
+              REQUIRE(a2 == b2);
+            }
+          }
+        }
 }
