@@ -52,7 +52,8 @@ inline void sinCos2Pi(double u, double& sinOut, double& cosOut) {
   // quadrant of a uniform angle is a coin toss that a branch on it mispredicts most of the time.
   // Negation flips the sign bit, as the unary minus does.
   const auto quadrant = std::uint64_t(int(q) & 3);  // q in [-2, 2]; & 3 maps -1 to 3, -2 to 2
-  const std::uint64_t sBits = std::bit_cast<std::uint64_t>(s), cBits = std::bit_cast<std::uint64_t>(c);
+  const std::uint64_t sBits = std::bit_cast<std::uint64_t>(s),
+                      cBits = std::bit_cast<std::uint64_t>(c);
   const std::uint64_t swap = 0 - (quadrant & 1);  // all ones for odd quarter turns
   const std::uint64_t sinBits = (sBits & ~swap) | (cBits & swap);
   const std::uint64_t cosBits = (cBits & ~swap) | (sBits & swap);

@@ -63,8 +63,8 @@ Distribution1D::Sample Distribution1D::sampleTable(const CdfTable& table, double
   // steps (max, then min).
   const std::uint32_t n = table.n;
   const float* cdf = table.cdf;
-  const auto j = std::uint32_t(std::int64_t(std::min(std::max(u * table.scale, 0.0),
-                                                      table.scale - 1)));
+  const auto j =
+      std::uint32_t(std::int64_t(std::min(std::max(u * table.scale, 0.0), table.scale - 1)));
   // The cell lies between the guide entries of j and j + 1 (the first cell past u); a binary
   // search there finds what a scan from guide[j] finds, without walking the many cells of
   // a dim stretch of the probe one by one. guide[n] is n - 1, so the last entry needs no test.
@@ -100,8 +100,7 @@ Distribution1D::Sample Distribution1D::sampleTable(const CdfTable& table, double
   const double cell = double(i) + du;
   Sample s;
   s.index = i;
-  s.x = std::min(table.invScale > 0 ? cell * table.invScale : cell / table.scale,
-                 kOneMinusEpsilon);
+  s.x = std::min(table.invScale > 0 ? cell * table.invScale : cell / table.scale, kOneMinusEpsilon);
   s.pdf = densityBetween(lowerF, upperF, table.scale);
   return s;
 }
@@ -140,9 +139,9 @@ APPARATUS_AVX2 FourCells sampleTableFour(const CdfTable& t, __m128i cdfBase, __m
   const __m128i g = _mm_add_epi32(guideBase, _mm256_cvttpd_epi32(jd));
   const auto* guide = reinterpret_cast<const int*>(t.guide);
   __m128i lo = _mm_i32gather_epi32(guide, g, 4);
-  const __m128i hi = _mm_min_epu32(_mm_add_epi32(_mm_i32gather_epi32(guide + 1, g, 4),
-                                                 _mm_set1_epi32(1)),
-                                   _mm_set1_epi32(int(t.n - 1)));
+  const __m128i hi =
+      _mm_min_epu32(_mm_add_epi32(_mm_i32gather_epi32(guide + 1, g, 4), _mm_set1_epi32(1)),
+                    _mm_set1_epi32(int(t.n - 1)));
   // The count over four entries from cdf[lo + 1] (in bounds for every lane, as in the scalar
   // code), as 64-bit lanes of -1 per entry at or below u, then narrowed.
   const __m128i first = _mm_add_epi32(_mm_add_epi32(cdfBase, lo), _mm_set1_epi32(1));
@@ -191,8 +190,8 @@ APPARATUS_AVX2 FourCells sampleTableFour(const CdfTable& t, __m128i cdfBase, __m
   du = pick(_mm256_cmp_pd(du, zero, _CMP_LT_OQ), zero,
             pick(_mm256_cmp_pd(oneMinusEpsilon, du, _CMP_LT_OQ), oneMinusEpsilon, du));
   const __m256d cell = _mm256_add_pd(_mm256_cvtepi32_pd(i), du);
-  __m256d x = t.invScale > 0 ? _mm256_mul_pd(cell, _mm256_set1_pd(t.invScale))
-                             : _mm256_div_pd(cell, scale);
+  __m256d x =
+      t.invScale > 0 ? _mm256_mul_pd(cell, _mm256_set1_pd(t.invScale)) : _mm256_div_pd(cell, scale);
   x = pick(_mm256_cmp_pd(oneMinusEpsilon, x, _CMP_LT_OQ), oneMinusEpsilon, x);
   const __m256d pdf = _mm256_cvtps_pd(_mm256_cvtpd_ps(_mm256_mul_pd(width, scale)));
   return {i, x, pdf};
@@ -207,10 +206,9 @@ APPARATUS_AVX2 void sampleFourAvx2(const CdfTable& marginal, const CdfTable& row
   alignas(16) std::uint32_t row[4];
   _mm_store_si128(reinterpret_cast<__m128i*>(row), r.index);
   for (std::uint32_t v : row) APPARATUS_CHECK(rowIntegral[v] > 0);
-  const FourCells c =
-      sampleTableFour(rows, _mm_mullo_epi32(r.index, _mm_set1_epi32(int(cdfStride))),
-                      _mm_mullo_epi32(r.index, _mm_set1_epi32(int(guideStride))),
-                      _mm256_loadu_pd(u1));
+  const FourCells c = sampleTableFour(
+      rows, _mm_mullo_epi32(r.index, _mm_set1_epi32(int(cdfStride))),
+      _mm_mullo_epi32(r.index, _mm_set1_epi32(int(guideStride))), _mm256_loadu_pd(u1));
   alignas(32) double u[4], v[4], pdf[4];
   _mm256_store_pd(u, c.x);
   _mm256_store_pd(v, r.x);
@@ -246,9 +244,9 @@ Distribution2D::Distribution2D(std::span<const double> values, std::size_t width
   m_rowIntegral.resize(height);
   for (std::size_t v = 0; v < height; ++v) {
     const CdfTable t = row(v);
-    m_rowIntegral[v] = Distribution1D::buildTable(values.subspan(v * width, width),
-                                                  const_cast<float*>(t.cdf),
-                                                  const_cast<std::uint32_t*>(t.guide));
+    m_rowIntegral[v] =
+        Distribution1D::buildTable(values.subspan(v * width, width), const_cast<float*>(t.cdf),
+                                   const_cast<std::uint32_t*>(t.guide));
   }
   m_marginal = Distribution1D(m_rowIntegral);
 }
@@ -267,7 +265,8 @@ double Distribution2D::pdf(double u, double v) const {
   auto col = std::size_t(std::clamp(u * double(m_width), 0.0, double(m_width - 1)));
   const CdfTable t = row(r);
   // The same product, in the same order, as sample() reports.
-  return m_marginal.cellPdf(r) * Distribution1D::densityBetween(t.cdf[col], t.cdf[col + 1], t.scale);
+  return m_marginal.cellPdf(r) *
+         Distribution1D::densityBetween(t.cdf[col], t.cdf[col + 1], t.scale);
 }
 
 }  // namespace apparatus::renderer

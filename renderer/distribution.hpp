@@ -108,7 +108,7 @@ class Distribution2D {
             m_rowTable.scale, m_rowTable.invScale};
   }
   std::size_t m_width = 0, m_height = 0;
-  CdfTable m_rowTable{};  // the scales every row shares
+  CdfTable m_rowTable{};               // the scales every row shares
   std::vector<float> m_cdf;            // height rows of cdfEntries(width)
   std::vector<std::uint32_t> m_guide;  // height rows of guideEntries(width)
   std::vector<double> m_rowIntegral;

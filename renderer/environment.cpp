@@ -243,9 +243,9 @@ APPARATUS_AVX2 void directionsFour(const Distribution2D::Sample* s,
   _mm256_store_pd(x, _mm256_mul_pd(sinTheta, sinPhi));
   _mm256_store_pd(y, cosTheta);
   _mm256_store_pd(z, _mm256_mul_pd(_mm256_xor_pd(sinTheta, _mm256_set1_pd(-0.0)), cosPhi));
-  _mm256_store_pd(solidPdf,
-                  _mm256_div_pd(pdf, _mm256_mul_pd(_mm256_set1_pd(2 * core::kPi * core::kPi),
-                                                   sinTheta)));
+  _mm256_store_pd(
+      solidPdf,
+      _mm256_div_pd(pdf, _mm256_mul_pd(_mm256_set1_pd(2 * core::kPi * core::kPi), sinTheta)));
   _mm256_store_pd(none, _mm256_or_pd(_mm256_cmp_pd(pdf, zero, _CMP_LE_OQ),
                                      _mm256_cmp_pd(sinTheta, zero, _CMP_LE_OQ)));
   for (int k = 0; k < 4; ++k) {

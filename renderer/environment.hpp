@@ -62,8 +62,8 @@ class EnvironmentLight {
   // holds it, bit for bit. With AVX2, four samples at a time run side by side in vector
   // registers; a light sample alone waits most of its time on its own chain of dependent
   // loads, divisions and polynomial steps.
-  void sampleDirections(const double* u1, const double* u2, std::size_t count,
-                        DirectionSample* out, bool* ok, SimdLanes lanes = SimdLanes::Auto) const;
+  void sampleDirections(const double* u1, const double* u2, std::size_t count, DirectionSample* out,
+                        bool* ok, SimdLanes lanes = SimdLanes::Auto) const;
   Rgb radiance(const DirectionSample& s) const { return lookup(s.u, s.v); }
   // The interpolated radiance at map coordinates (u, v).
   Rgb radianceAt(double u, double v) const { return lookup(u, v); }

@@ -164,15 +164,12 @@ struct PathScratch {
 
 // The numbers a camera sample's first vertex draws, slots 0 to 3 of its stream, drawn for a
 // packet's samples together (samplePixel): the pixel-filter pair, the light sample's pair, the
-// BSDF sample's triple and the roulette number.
+// BSDF sample's triple and the roulette number, at these offsets among a sample's numbers.
 constexpr PixelSampler::SlotShape kFirstSlots[] = {
-    PixelSampler::SlotShape::Pair, PixelSampler::SlotShape::Pair,
-    PixelSampler::SlotShape::Triple, PixelSampler::SlotShape::Single};
-constexpr int kFirstNumbers = 8;
-struct FirstNumbers {
-  double filter[2], light[2], bsdf[3], roulette;
-};
-static_assert(sizeof(FirstNumbers) == kFirstNumbers * sizeof(double));
+    PixelSampler::SlotShape::Pair, PixelSampler::SlotShape::Pair, PixelSampler::SlotShape::Triple,
+    PixelSampler::SlotShape::Single};
+constexpr int kFirstNumbers = 8, kFilterAt = 0, kLightAt = 2, kBsdfAt = 4, kRouletteAt = 7;
+static_assert(PixelSampler::numbersIn(kFirstSlots) == kFirstNumbers);
 
 // The light sample of a camera sample's first vertex, drawn with the other samples of its packet
 // (samplePixel): the sample drawn from input (the light pair's u1, or u1 stretched by the clear
@@ -192,7 +189,7 @@ struct CameraRay {
   Ray ray;
   bool traced = false;
   const SurfaceHit* hit = nullptr;
-  const FirstNumbers* numbers = nullptr;
+  const double* numbers = nullptr;  // kFirstNumbers of them
   const FirstLight* light = nullptr;
 };
 
@@ -339,12 +336,12 @@ void tracePath(const FrameContext& ctx, PixelSampler& sampler, std::uint32_t sam
     // after the first pass; the samples of a pixel that goes on all draw one again
     // (docs/renderer.md, "Light transport").
     // The first vertex's numbers were drawn with its packet's; a later vertex draws its own.
-    const FirstNumbers* first = vertex == 0 ? camera.numbers : nullptr;
+    const double* first = vertex == 0 ? camera.numbers : nullptr;
     const FirstLight* drawn = vertex == 0 ? camera.light : nullptr;
     double lu1, lu2;
     if (first) {
-      lu1 = first->light[0];
-      lu2 = first->light[1];
+      lu1 = first[kLightAt];
+      lu2 = first[kLightAt + 1];
     } else {
       sampler.next2D(lu1, lu2);
     }
@@ -413,10 +410,10 @@ void tracePath(const FrameContext& ctx, PixelSampler& sampler, std::uint32_t sam
     double bu1, bu2, lobeU;
     double rouletteU;
     if (first) {
-      bu1 = first->bsdf[0];
-      bu2 = first->bsdf[1];
-      lobeU = first->bsdf[2];
-      rouletteU = first->roulette;
+      bu1 = first[kBsdfAt];
+      bu2 = first[kBsdfAt + 1];
+      lobeU = first[kBsdfAt + 2];
+      rouletteU = first[kRouletteAt];
     } else {
       sampler.next3D(bu1, bu2, lobeU);
       rouletteU = sampler.next1D();
@@ -690,8 +687,6 @@ std::uint32_t firstSamples(const RenderSettings& settings) {
 // What the first pass learnt about a pixel.
 enum PixelFlags : std::uint8_t { kRadianceVaries = 1, kCoverageVaries = 2 };
 
-// Starts sample `index` of pixel (x, y): its pixel-filter pair, drawn first, gives the raster
-// position of its camera ray.
 // The raster position of pixel (x, y)'s camera ray for pixel-filter pair (fx, fy).
 void cameraRaster(const FrameContext& ctx, int x, int y, double fx, double fy, double& rasterX,
                   double& rasterY) {
@@ -708,6 +703,8 @@ void cameraRaster(const FrameContext& ctx, int x, int y, double fx, double fy, d
   rasterY = y + 0.5 + dy;
 }
 
+// Starts sample `index` of pixel (x, y): its pixel-filter pair, drawn first, gives the raster
+// position of its camera ray.
 void startCameraSample(const FrameContext& ctx, PixelSampler& sampler, int x, int y,
                        std::uint32_t index, double& rasterX, double& rasterY) {
   sampler.startSample(index);
@@ -764,32 +761,33 @@ bool coverageUniform(const FrameContext& ctx, int x, int y, int width, std::uint
 // The first vertex's light samples of a packet's camera samples that hit the object (their
 // indices first..first+count-1), drawn side by side (EnvironmentLight::sampleDirections): one
 // alone spends most of its time waiting on its own chain of dependent steps. Whether tracePath
-// will take the clear
-// sides' share is foreseen from the hit, without the probe's facing test; where the guess is
-// wrong tracePath draws the sample it needs itself, the same one.
-void drawFirstLights(const FrameContext& ctx, std::uint32_t first, int count,
-                     const Ray* cameraRays, const bool* found, const SurfaceHit* hits,
-                     const FirstNumbers* numbers, FirstLight* lights) {
+// will take the clear sides' share is foreseen from the hit, without the probe's facing test;
+// where the guess is wrong tracePath draws the sample it needs itself, the same one. numbers
+// holds kFirstNumbers for each sample.
+void drawFirstLights(const FrameContext& ctx, std::uint32_t first, int count, const Ray* cameraRays,
+                     const bool* found, const SurfaceHit* hits, const double* numbers,
+                     FirstLight* lights) {
   constexpr int kPacket = Geometry::kPacketRays;
   double u1[kPacket], u2[kPacket];
   int which[kPacket];
   int n = 0;
   for (int k = 0; k < count; ++k) {
     if (!found[k]) continue;
-    FirstLight& light = lights[k];
-    light.input = -1;
-    light.ok = false;
+    FirstLight& drawn = lights[k];
+    drawn.input = -1;
+    drawn.ok = false;
     const bool front = dot(hits[k].geometricNormal, -cameraRays[k].dir) >= 0;
     const bool shared = ctx.probe && Geometry::leavesObject(hits[k], front) &&
                         first + std::uint32_t(k) < ctx.lightShareSamples;
-    double u = numbers[k].light[0];
+    const double* light = numbers + k * kFirstNumbers + kLightAt;
+    double u = light[0];
     if (shared) {
       if (u >= kClearLightShare) continue;  // no light sample (tracePath, "Light sampling")
       u /= kClearLightShare;
     }
-    light.input = u;
+    drawn.input = u;
     u1[n] = u;
-    u2[n] = numbers[k].light[1];
+    u2[n] = light[1];
     which[n++] = k;
   }
   EnvironmentLight::DirectionSample samples[kPacket];
@@ -818,13 +816,14 @@ void samplePixel(const FrameContext& ctx, PixelSampler& sampler, int x, int y,
   bool traced[kPacket], found[kPacket];
   SurfaceHit hits[kPacket];
   PixelSampler::Position positions[kPacket];
-  FirstNumbers numbers[kPacket];
+  double numbers[kPacket * kFirstNumbers];
   FirstLight lights[kPacket];
   while (acc.n < target) {
     const int count = int(std::min<std::uint32_t>(kPacket, target - acc.n));
-    sampler.drawLeadingSlots(acc.n, count, kFirstSlots, &numbers[0].filter[0], positions);
+    sampler.drawLeadingSlots(acc.n, count, kFirstSlots, numbers, positions);
     for (int k = 0; k < count; ++k) {
-      cameraRaster(ctx, x, y, numbers[k].filter[0], numbers[k].filter[1], rasterX[k], rasterY[k]);
+      const double* filter = numbers + k * kFirstNumbers + kFilterAt;
+      cameraRaster(ctx, x, y, filter[0], filter[1], rasterX[k], rasterY[k]);
       cameraRays[k] = ctx.camera.generate(rasterX[k], rasterY[k]);
       traced[k] = !geometry.cannotHit(cameraRays[k]);
     }
@@ -837,10 +836,11 @@ void samplePixel(const FrameContext& ctx, PixelSampler& sampler, int x, int y,
       s.hit = false;
       s.rays = 0;
       for (int l = 0; l < ctx.layerCount; ++l) s.layers[l] = Rgb{};
-      tracePath(ctx, sampler, acc.n, rasterX[k], rasterY[k],
-                {cameraRays[k], traced[k], found[k] ? &hits[k] : nullptr, &numbers[k],
-                 found[k] && ctx.environment->canSample() ? &lights[k] : nullptr},
-                s, scratch);
+      tracePath(
+          ctx, sampler, acc.n, rasterX[k], rasterY[k],
+          {cameraRays[k], traced[k], found[k] ? &hits[k] : nullptr, numbers + k * kFirstNumbers,
+           found[k] && ctx.environment->canSample() ? &lights[k] : nullptr},
+          s, scratch);
       rays += s.rays;
       auto b = std::min<std::uint32_t>(kMaxBlocks - 1, acc.n / acc.blockSize);
       for (int c = 0; c < 3; ++c) {

@@ -158,12 +158,6 @@ void PixelSampler::next2D(double& u1, double& u2) {
   u2 = double(y) * kToUnit;
 }
 
-int PixelSampler::numbersIn(std::span<const SlotShape> shapes) {
-  int n = 0;
-  for (SlotShape shape : shapes) n += shape == SlotShape::Pair ? 2 : shape == SlotShape::Triple ? 3 : 1;
-  return n;
-}
-
 #if defined(APPARATUS_AVX2_LANES)
 namespace {
 
@@ -259,8 +253,8 @@ APPARATUS_AVX2 void drawSobolSlotsAvx2(const std::uint64_t* h, const std::uint64
 #endif
 
 void PixelSampler::drawLeadingSlots(std::uint32_t first, int count,
-                                    std::span<const SlotShape> shapes, double* out,
-                                    Position* after, [[maybe_unused]] SimdLanes lanes) {
+                                    std::span<const SlotShape> shapes, double* out, Position* after,
+                                    [[maybe_unused]] SimdLanes lanes) {
   const int stride = numbersIn(shapes);
   const auto slots = std::uint32_t(shapes.size());
 #if defined(APPARATUS_AVX2_LANES)

@@ -74,7 +74,12 @@ class PixelSampler {
   // at a time; Sobol slots are computed for eight samples side by side where the processor
   // has AVX2.
   enum class SlotShape { Pair, Triple, Single };
-  static int numbersIn(std::span<const SlotShape> shapes);
+  static constexpr int numbersIn(std::span<const SlotShape> shapes) {
+    int n = 0;
+    for (SlotShape shape : shapes)
+      n += shape == SlotShape::Pair ? 2 : shape == SlotShape::Triple ? 3 : 1;
+    return n;
+  }
   void drawLeadingSlots(std::uint32_t first, int count, std::span<const SlotShape> shapes,
                         double* out, Position* after, SimdLanes lanes = SimdLanes::Auto);
 

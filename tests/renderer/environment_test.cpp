@@ -236,8 +236,8 @@ TEST_CASE("light samples drawn four at a time are the samples drawn one at a tim
   INFO("AVX2: " << cpuHasAvx2());
   core::Pcg32 rng(29);
   std::vector<EnvironmentLight> probes;
-  probes.push_back(
-      EnvironmentLight::load(std::string(APPARATUS_SOURCE_DIR) + "/assets/envmaps/venice.exr", 1.0));
+  probes.push_back(EnvironmentLight::load(
+      std::string(APPARATUS_SOURCE_DIR) + "/assets/envmaps/venice.exr", 1.0));
   probes.emplace_back(structuredProbe(96, 40), 1.5);
   for (const EnvironmentLight& env : probes) {
     const auto pairs = testPairs(rng, 20003);

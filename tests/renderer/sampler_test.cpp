@@ -1,7 +1,7 @@
 // Per-pixel sample streams: power-of-two prefixes are (0, m, 2)-nets in every dimension pair,
 // streams are reproducible, and different pixels and pairs are decorrelated.
-#include "renderer/cpu_features.hpp"
 #include "renderer/sampler.hpp"
+#include "renderer/cpu_features.hpp"
 
 #include <catch2/catch.hpp>
 
