@@ -165,6 +165,23 @@ struct PathScratch {
 // The numbers a camera sample's first vertex draws, slots 0 to 3 of its stream, drawn for a
 // packet's samples together (samplePixel): the pixel-filter pair, the light sample's pair, the
 // BSDF sample's triple and the roulette number, at these offsets among a sample's numbers.
+// The share of the samples that draw a light sample at a vertex (tracePath, "Light
+// sampling"): kClearLightShare in a pixel's first pass where the control variate applies and
+// nothing can shadow the point, else 1.
+double lightShare(const FrameContext& ctx, bool probeApplies, bool clearAbove,
+                  std::uint32_t sampleIndex) {
+  return probeApplies && clearAbove && sampleIndex < ctx.lightShareSamples ? kClearLightShare : 1.0;
+}
+
+// Whether a vertex with that share draws its light sample from first number u: those below the
+// share do, with u stretched to [0, 1) (a stratified subset).
+bool drawsLightSample(double share, double& u) {
+  if (share >= 1) return true;
+  if (!(u < share)) return false;
+  u /= share;
+  return true;
+}
+
 constexpr PixelSampler::SlotShape kFirstSlots[] = {
     PixelSampler::SlotShape::Pair, PixelSampler::SlotShape::Pair, PixelSampler::SlotShape::Triple,
     PixelSampler::SlotShape::Single};
@@ -345,15 +362,8 @@ void tracePath(const FrameContext& ctx, PixelSampler& sampler, std::uint32_t sam
     } else {
       sampler.next2D(lu1, lu2);
     }
-    const double share =
-        probe && clearAbove && sampleIndex < ctx.lightShareSamples ? kClearLightShare : 1.0;
-    bool drawLight = env.canSample();
-    if (share < 1) {
-      if (lu1 < share)
-        lu1 /= share;
-      else
-        drawLight = false;
-    }
+    const double share = lightShare(ctx, probe != nullptr, clearAbove, sampleIndex);
+    const bool drawLight = env.canSample() && drawsLightSample(share, lu1);
     if (drawLight) {
       std::optional<EnvironmentLight::DirectionSample> ls;
       if (drawn && drawn->input == lu1) {
@@ -777,14 +787,12 @@ void drawFirstLights(const FrameContext& ctx, std::uint32_t first, int count, co
     drawn.input = -1;
     drawn.ok = false;
     const bool front = dot(hits[k].geometricNormal, -cameraRays[k].dir) >= 0;
-    const bool shared = ctx.probe && Geometry::leavesObject(hits[k], front) &&
-                        first + std::uint32_t(k) < ctx.lightShareSamples;
+    const double share =
+        lightShare(ctx, ctx.probe != nullptr, Geometry::leavesObject(hits[k], front),
+                   first + std::uint32_t(k));
     const double* light = numbers + k * kFirstNumbers + kLightAt;
     double u = light[0];
-    if (shared) {
-      if (u >= kClearLightShare) continue;  // no light sample (tracePath, "Light sampling")
-      u /= kClearLightShare;
-    }
+    if (!drawsLightSample(share, u)) continue;
     drawn.input = u;
     u1[n] = u;
     u2[n] = light[1];
