@@ -1,13 +1,11 @@
 #include "renderer/distribution.hpp"
 
 #include "core/error.hpp"
+#include "renderer/avx2_lanes.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#if defined(APPARATUS_AVX2_LANES)
-#include <immintrin.h>
-#endif
 
 namespace apparatus::renderer {
 namespace {
@@ -114,11 +112,6 @@ double Distribution1D::pdf(double x) const {
 #if defined(APPARATUS_AVX2_LANES)
 namespace {
 
-// a where mask, else b.
-APPARATUS_AVX2 inline __m256d pick(__m256d mask, __m256d a, __m256d b) {
-  return _mm256_blendv_pd(b, a, mask);
-}
-
 struct FourCells {
   __m128i index;
   __m256d x, pdf;
@@ -134,8 +127,8 @@ APPARATUS_AVX2 FourCells sampleTableFour(const CdfTable& t, __m128i cdfBase, __m
   const __m256d oneMinusEpsilon = _mm256_set1_pd(kOneMinusEpsilon);
   // j: std::max(u n, 0), then std::min(·, n - 1), each as the std:: function picks.
   __m256d jd = _mm256_mul_pd(u, scale);
-  jd = pick(_mm256_cmp_pd(jd, zero, _CMP_LT_OQ), zero, jd);
-  jd = pick(_mm256_cmp_pd(last, jd, _CMP_LT_OQ), last, jd);
+  jd = selectLanes(_mm256_cmp_pd(jd, zero, _CMP_LT_OQ), zero, jd);
+  jd = selectLanes(_mm256_cmp_pd(last, jd, _CMP_LT_OQ), last, jd);
   const __m128i g = _mm_add_epi32(guideBase, _mm256_cvttpd_epi32(jd));
   const auto* guide = reinterpret_cast<const int*>(t.guide);
   __m128i lo = _mm_i32gather_epi32(guide, g, 4);
@@ -184,15 +177,16 @@ APPARATUS_AVX2 FourCells sampleTableFour(const CdfTable& t, __m128i cdfBase, __m
   const __m256d lower = _mm256_cvtps_pd(_mm_i32gather_ps(t.cdf, at, 4));
   const __m256d upper = _mm256_cvtps_pd(_mm_i32gather_ps(t.cdf + 1, at, 4));
   const __m256d width = _mm256_sub_pd(upper, lower);
-  __m256d du = pick(_mm256_cmp_pd(width, zero, _CMP_GT_OQ),
-                    _mm256_div_pd(_mm256_sub_pd(u, lower), width), _mm256_set1_pd(0.5));
+  __m256d du = selectLanes(_mm256_cmp_pd(width, zero, _CMP_GT_OQ),
+                           _mm256_div_pd(_mm256_sub_pd(u, lower), width), _mm256_set1_pd(0.5));
   // std::clamp(du, 0, 1 - ε): du < 0 ? 0 : (1 - ε < du ? 1 - ε : du).
-  du = pick(_mm256_cmp_pd(du, zero, _CMP_LT_OQ), zero,
-            pick(_mm256_cmp_pd(oneMinusEpsilon, du, _CMP_LT_OQ), oneMinusEpsilon, du));
+  du =
+      selectLanes(_mm256_cmp_pd(du, zero, _CMP_LT_OQ), zero,
+                  selectLanes(_mm256_cmp_pd(oneMinusEpsilon, du, _CMP_LT_OQ), oneMinusEpsilon, du));
   const __m256d cell = _mm256_add_pd(_mm256_cvtepi32_pd(i), du);
   __m256d x =
       t.invScale > 0 ? _mm256_mul_pd(cell, _mm256_set1_pd(t.invScale)) : _mm256_div_pd(cell, scale);
-  x = pick(_mm256_cmp_pd(oneMinusEpsilon, x, _CMP_LT_OQ), oneMinusEpsilon, x);
+  x = selectLanes(_mm256_cmp_pd(oneMinusEpsilon, x, _CMP_LT_OQ), oneMinusEpsilon, x);
   const __m256d pdf = _mm256_cvtps_pd(_mm256_cvtpd_ps(_mm256_mul_pd(width, scale)));
   return {i, x, pdf};
 }

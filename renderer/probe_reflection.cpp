@@ -16,10 +16,8 @@
 // The AVX2 integrand: GCC and Clang on x86-64 compile it for AVX2 (without FMA, so that it
 // rounds as SSE2 does) beside the baseline code, and it runs only where the processor has AVX2
 // (renderer/cpu_features.hpp).
-#include "renderer/cpu_features.hpp"
-#if defined(APPARATUS_AVX2_LANES)
-#include <immintrin.h>
-#endif
+#include "renderer/avx2_lanes.hpp"
+
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -109,10 +107,6 @@ APPARATUS_AVX2 inline __m256d expCut4(__m256d x) {
   return _mm256_mul_pd(p, _mm256_castsi256_pd(bits));
 }
 
-APPARATUS_AVX2 inline __m256d select4(__m256d mask, __m256d a, __m256d b) {
-  return _mm256_or_pd(_mm256_and_pd(mask, a), _mm256_andnot_pd(mask, b));
-}
-
 // The four nodes' n·v, in the order of the SSE2 pairs' dot2.
 APPARATUS_AVX2 inline __m256d dot4(__m256d nx, __m256d ny, __m256d nz, const Vec3& v) {
   return _mm256_add_pd(
@@ -157,12 +151,12 @@ APPARATUS_AVX2 bool integrandAvx2(const IntegrandInputs& in, const Vec3& omega, 
   if (_mm256_movemask_pd(valid) == 0) return false;
   __m256d factor;
   if (in.original) {
-    factor = _mm256_mul_pd(_mm256_sqrt_pd(select4(valid, ci, zero)),
-                           _mm256_loadu_pd(in.viewFactor));
+    factor =
+        _mm256_mul_pd(_mm256_sqrt_pd(selectLanes(valid, ci, zero)), _mm256_loadu_pd(in.viewFactor));
   } else {
     const __m256d d = _mm256_mul_pd(
         _mm256_mul_pd(_mm256_set1_pd(4 * core::kPi * in.cd * in.cd), ch2), ch2);
-    factor = _mm256_div_pd(ci, select4(valid, d, _mm256_set1_pd(1.0)));
+    factor = _mm256_div_pd(ci, selectLanes(valid, d, _mm256_set1_pd(1.0)));
   }
   for (int l = 0; l < in.lobeCount; ++l) {
     const __m256d inv2 = _mm256_set1_pd(in.inv2[l]);
@@ -173,10 +167,10 @@ APPARATUS_AVX2 bool integrandAvx2(const IntegrandInputs& in, const Vec3& omega, 
       sum[l] = 0;
       continue;
     }
-    const __m256d e = expCut4(select4(lit, x, zero));
+    const __m256d e = expCut4(selectLanes(lit, x, zero));
     const __m256d value = _mm256_mul_pd(_mm256_mul_pd(inv2, e), factor);
     alignas(32) double t[4];
-    _mm256_store_pd(t, select4(lit, _mm256_mul_pd(weight, value), zero));
+    _mm256_store_pd(t, selectLanes(lit, _mm256_mul_pd(weight, value), zero));
     sum[l] = ((t[0] + t[1]) + t[2]) + t[3];
   }
   return true;
