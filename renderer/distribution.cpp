@@ -12,10 +12,15 @@ namespace {
 constexpr double kOneMinusEpsilon = 0x1.fffffffffffffp-1;
 }  // namespace
 
-CdfTable CdfTable::over(const float* cdf, const std::uint32_t* guide, std::size_t n) {
+CdfScale CdfScale::of(std::size_t n) {
   APPARATUS_CHECK(n > 0 && n < (std::size_t(1) << 31));
   const bool powerOfTwo = (n & (n - 1)) == 0;
-  return {cdf, guide, std::uint32_t(n), double(n), powerOfTwo ? 1.0 / double(n) : 0.0};
+  return {double(n), powerOfTwo ? 1.0 / double(n) : 0.0};
+}
+
+CdfTable CdfTable::over(const float* cdf, const std::uint32_t* guide, std::size_t n) {
+  const CdfScale s = CdfScale::of(n);
+  return {cdf, guide, std::uint32_t(n), s.scale, s.invScale};
 }
 
 double Distribution1D::buildTable(std::span<const double> values, float* cdfOut,
@@ -45,6 +50,7 @@ double Distribution1D::buildTable(std::span<const double> values, float* cdfOut,
 Distribution1D::Distribution1D(std::span<const double> values) {
   APPARATUS_CHECK(!values.empty());
   m_n = values.size();
+  m_scale = CdfScale::of(m_n);
   m_cdf.resize(cdfEntries(m_n));
   m_guide.resize(guideEntries(m_n));
   m_integral = buildTable(values, m_cdf.data(), m_guide.data());
@@ -232,7 +238,7 @@ Distribution2D::Distribution2D(std::span<const double> values, std::size_t width
     : m_width(width), m_height(height) {
   APPARATUS_CHECK_EQ(values.size(), width * height);
   APPARATUS_CHECK(width > 0 && height > 0);
-  m_rowTable = CdfTable::over(nullptr, nullptr, width);
+  m_rowScale = CdfScale::of(width);
   m_cdf.resize(height * Distribution1D::cdfEntries(width));
   m_guide.resize(height * Distribution1D::guideEntries(width));
   m_rowIntegral.resize(height);

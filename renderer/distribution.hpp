@@ -24,6 +24,13 @@
 
 namespace apparatus::renderer {
 
+// A table's double(n), and 1/n where n is a power of two (x·invScale is then exactly x/n),
+// else 0; kept with a distribution, so a sample does not compute them again.
+struct CdfScale {
+  double scale = 0, invScale = 0;
+  static CdfScale of(std::size_t n);
+};
+
 // A CDF over n cells and its guide table, as both distributions store them: cdf[0..n] (the
 // last entry 1) followed by kCdfPadding entries of +infinity, and guide[0..n] (the last entry
 // n - 1). The padding lets the search read four entries past any cell without a bound check;
@@ -60,7 +67,9 @@ class Distribution1D {
   double pdf(double x) const;
   double integral() const { return m_integral; }
   std::size_t size() const { return m_n; }
-  CdfTable table() const { return CdfTable::over(m_cdf.data(), m_guide.data(), m_n); }
+  CdfTable table() const {
+    return {m_cdf.data(), m_guide.data(), std::uint32_t(m_n), m_scale.scale, m_scale.invScale};
+  }
   // Density of cell i on [0, 1) (the value sample() reports for it).
   double cellPdf(std::size_t i) const {
     return m_integral > 0 ? densityBetween(m_cdf[i], m_cdf[i + 1], double(m_n)) : 0.0;
@@ -74,6 +83,7 @@ class Distribution1D {
 
  private:
   std::size_t m_n = 0;
+  CdfScale m_scale;
   std::vector<float> m_cdf;            // the CDF at each cell's lower edge, then 1 (and padding)
   std::vector<std::uint32_t> m_guide;  // m_guide[j]: the cell holding u = j / n (and n - 1)
   double m_integral = 0;
@@ -105,10 +115,10 @@ class Distribution2D {
   CdfTable row(std::size_t v) const {
     return {m_cdf.data() + v * Distribution1D::cdfEntries(m_width),
             m_guide.data() + v * Distribution1D::guideEntries(m_width), std::uint32_t(m_width),
-            m_rowTable.scale, m_rowTable.invScale};
+            m_rowScale.scale, m_rowScale.invScale};
   }
   std::size_t m_width = 0, m_height = 0;
-  CdfTable m_rowTable{};               // the scales every row shares
+  CdfScale m_rowScale;                 // every row's
   std::vector<float> m_cdf;            // height rows of cdfEntries(width)
   std::vector<std::uint32_t> m_guide;  // height rows of guideEntries(width)
   std::vector<double> m_rowIntegral;
