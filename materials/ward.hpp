@@ -70,6 +70,15 @@ struct WardGeometry {
   // The model's Fresnel term at cosThetaD, from compute() the first time it is asked for: a
   // model's value and its layer parts both need it, and a conductor's term costs two square
   // roots and two divisions per channel. One model evaluates one geometry.
+  // Remembers e^(−tan²θh/α²) for roughness α where it is already known (the lobe a half
+  // vector was drawn from: wardGeometryOfDraw).
+  void rememberExp(double alpha, double e) const {
+    if (m_memoCount < kMemo) {
+      m_memoAlpha[m_memoCount] = alpha;
+      m_memoExp[m_memoCount++] = e;
+    }
+  }
+
   template <class Compute>
   const Rgb& fresnel(Compute&& compute) const {
     if (!m_hasFresnel) {
@@ -88,6 +97,17 @@ struct WardGeometry {
   mutable int m_memoCount = 0;
 };
 
+// The factors of a geometry whose half vector, its tan²θh and d = ĥ·wo are known.
+inline void setWardFactors(WardGeometry& g, const Vec3& wo, const Vec3& wi, WardVariant variant) {
+  const double cz = g.h.z, cz2 = cz * cz;
+  if (variant == WardVariant::Original) {
+    g.factor = 1.0 / (4 * core::kPi * std::sqrt(wi.z * wo.z));
+  } else {
+    g.factor = 1.0 / (4 * core::kPi * g.cosThetaD * g.cosThetaD * cz2 * cz2);
+  }
+  g.pdfFactor = g.cosThetaD > 0 ? 1.0 / (4 * core::kPi * cz2 * cz * g.cosThetaD) : 0.0;
+}
+
 // The shared part for (wo, wi), or nothing when either direction is at or below the surface.
 inline std::optional<WardGeometry> wardGeometry(const Vec3& wo, const Vec3& wi,
                                                 WardVariant variant) {
@@ -98,15 +118,33 @@ inline std::optional<WardGeometry> wardGeometry(const Vec3& wo, const Vec3& wi,
   WardGeometry g;
   g.h = sum / std::sqrt(len2);
   const double cz = g.h.z;
-  const double cz2 = cz * cz;
   g.cosThetaD = std::max(0.0, core::dot(g.h, wi));
-  g.tan2ThetaH = (g.h.x * g.h.x + g.h.y * g.h.y) / cz2;
-  if (variant == WardVariant::Original) {
-    g.factor = 1.0 / (4 * core::kPi * std::sqrt(wi.z * wo.z));
-  } else {
-    g.factor = 1.0 / (4 * core::kPi * g.cosThetaD * g.cosThetaD * cz2 * cz2);
-  }
-  g.pdfFactor = g.cosThetaD > 0 ? 1.0 / (4 * core::kPi * cz2 * cz * g.cosThetaD) : 0.0;
+  g.tan2ThetaH = (g.h.x * g.h.x + g.h.y * g.h.y) / (cz * cz);
+  setWardFactors(g, wo, wi, variant);
+  return g;
+}
+
+// A half vector drawn from an isotropic lobe of roughness α (sampleWardHalfVector), with what
+// the draw knows of it: tan²θh, and e^(−tan²θh/α²), which is 1 − u1.
+struct WardHalfVectorDraw {
+  Vec3 h;
+  double tan2 = 0;
+  double shape = 0;
+};
+
+// The geometry of (wo, wi) where wi is wo mirrored about a drawn half vector (d = ĥ·wo > 0):
+// ĥ and tan²θh as drawn, not worked out again from wo + wi. They agree with wardGeometry's
+// within rounding, and a sample's chain of dependent steps is a square root and two divisions
+// shorter. Nothing when either direction is at or below the surface.
+inline std::optional<WardGeometry> wardGeometryOfDraw(const Vec3& wo, const Vec3& wi,
+                                                      const WardHalfVectorDraw& draw, double d,
+                                                      WardVariant variant) {
+  if (wo.z <= 0 || wi.z <= 0 || !(d > 0) || !(draw.h.z > 0)) return std::nullopt;
+  WardGeometry g;
+  g.h = draw.h;
+  g.cosThetaD = d;
+  g.tan2ThetaH = draw.tan2;
+  setWardFactors(g, wo, wi, variant);
   return g;
 }
 
@@ -128,6 +166,15 @@ inline double wardAnisotropicExponent(const Vec3& h, double alphaU, double alpha
   return (x * x + y * y) / (h.z * h.z);
 }
 
+// The half vector of azimuth φ (its sine and cosine) and tan²θh.
+inline Vec3 wardHalfVectorAt(double sinPhi, double cosPhi, double tan2) {
+  // sin θ = tan θ cos θ: the two square roots are independent, and small angles keep their
+  // precision (1 − cos²θ would cancel).
+  const double cosTheta = 1.0 / std::sqrt(1 + tan2);
+  const double sinTheta = std::sqrt(tan2) * cosTheta;
+  return {sinTheta * cosPhi, sinTheta * sinPhi, cosTheta};
+}
+
 // Draws a half vector from D(h)·cosθh for roughness (α_u, α_v); u1, u2 in [0, 1).
 inline Vec3 sampleWardHalfVector(double u1, double u2, double alphaU, double alphaV) {
   double sinPhi, cosPhi;
@@ -146,11 +193,19 @@ inline Vec3 sampleWardHalfVector(double u1, double u2, double alphaU, double alp
   } else {
     tan2 = e * (alphaU * alphaU);  // cos²φ + sin²φ = 1
   }
-  // sin θ = tan θ cos θ: the two square roots are independent, and small angles keep their
-  // precision (1 − cos²θ would cancel).
-  const double cosTheta = 1.0 / std::sqrt(1 + tan2);
-  const double sinTheta = std::sqrt(tan2) * cosTheta;
-  return {sinTheta * cosPhi, sinTheta * sinPhi, cosTheta};
+  return wardHalfVectorAt(sinPhi, cosPhi, tan2);
+}
+
+// sampleWardHalfVector for an isotropic lobe (the same ĥ, to the bit), with tan²θh and
+// e^(−tan²θh/α²) as the draw knows them: the latter is 1 − u1, with no exponential.
+inline WardHalfVectorDraw drawIsotropicHalfVector(double u1, double u2, double alpha) {
+  double sinPhi, cosPhi;
+  core::sinCos2Pi(u2, sinPhi, cosPhi);
+  WardHalfVectorDraw draw;
+  draw.tan2 = -std::log1p(-u1) * (alpha * alpha);
+  draw.h = wardHalfVectorAt(sinPhi, cosPhi, draw.tan2);
+  draw.shape = 1 - u1;
+  return draw;
 }
 
 // wo mirrored about h; nothing when the result is at or below the surface.

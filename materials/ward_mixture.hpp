@@ -54,19 +54,37 @@ class WardMixtureSampler {
   // the surface (nothing when the half vector faces away from wo), and the density of such
   // draws over the whole sphere: pdf(g, wi) above the surface, the lobes' reflections below.
   std::optional<Vec3> drawnDirection(const Vec3& wo, double u1, double u2, double uLobe) const {
+    auto d = draw(wo, u1, u2, uLobe);
+    if (!d) return std::nullopt;
+    return d->wi;
+  }
+
+  // What drawnDirection draws, with what the draw knows: the lobe it drew from (−1 for the
+  // diffuse part), and for a lobe the half vector and d = ĥ·wo.
+  struct Draw {
+    Vec3 wi;
+    int lobe = -1;
+    WardHalfVectorDraw half;
+    double d = 0;
+  };
+  std::optional<Draw> draw(const Vec3& wo, double u1, double u2, double uLobe) const {
     double cdf = 0;
     for (int i = 0; i < m_count; ++i) {
       cdf += m_weight[i];
       if (uLobe < cdf || (i == m_count - 1 && m_diffuse == 0)) {
-        const Vec3 h = sampleWardHalfVector(u1, u2, m_alpha[i], m_alpha[i]);
-        const double d = core::dot(wo, h);
-        if (d <= 0) return std::nullopt;
-        return h * (2 * d) - wo;
+        Draw out;
+        out.half = drawIsotropicHalfVector(u1, u2, m_alpha[i]);
+        out.d = core::dot(wo, out.half.h);
+        if (out.d <= 0) return std::nullopt;
+        out.wi = out.half.h * (2 * out.d) - wo;
+        out.lobe = i;
+        return out;
       }
     }
-    Vec3 wi = sampleCosineHemisphere(u1, u2);
-    if (wi.z <= 0) return std::nullopt;
-    return wi;
+    Draw out;
+    out.wi = sampleCosineHemisphere(u1, u2);
+    if (out.wi.z <= 0) return std::nullopt;
+    return out;
   }
   double drawnPdfBelow(const Vec3& wo, const Vec3& wi) const {
     const Vec3 sum = wo + wi;
@@ -86,6 +104,7 @@ class WardMixtureSampler {
   }
 
   int lobeCount() const { return m_count; }
+  double lobeAlpha(int i) const { return m_alpha[i]; }
   double lobeWeight(int i) const { return m_weight[i]; }
   double diffuseWeight() const { return m_diffuse; }
 

@@ -79,15 +79,18 @@ class WardMixtureBsdf : public Bsdf {
                                              std::span<const int> setSizes,
                                              std::span<Rgb> layers) const override {
     if (wo.z <= 0) return std::nullopt;
-    auto wi = m_sampler.sampleDirection(wo, u1, u2, uLobe);
-    if (!wi) return std::nullopt;
-    auto g = wardGeometry(wo, *wi, m_variant);
+    auto draw = m_sampler.draw(wo, u1, u2, uLobe);
+    if (!draw || draw->wi.z <= 0) return std::nullopt;
+    const Vec3& wi = draw->wi;
+    // A lobe's draw knows its half vector and that lobe's exponential.
+    auto g = draw->lobe < 0 ? wardGeometry(wo, wi, m_variant)
+                            : wardGeometryOfDraw(wo, wi, draw->half, draw->d, m_variant);
     if (!g) return std::nullopt;
-    const double p = m_sampler.pdf(*g, *wi);
+    if (draw->lobe >= 0) g->rememberExp(m_sampler.lobeAlpha(draw->lobe), draw->half.shape);
+    const double p = m_sampler.pdf(*g, wi);
     if (!(p > 0)) return std::nullopt;
     return BsdfSample{
-        *wi, layers.empty() ? self().evalWith(*g) : self().evalWithLayers(*g, setSizes, layers),
-        p};
+        wi, layers.empty() ? self().evalWith(*g) : self().evalWithLayers(*g, setSizes, layers), p};
   }
 
  protected:

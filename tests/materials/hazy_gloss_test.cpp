@@ -9,7 +9,9 @@
 #include <fmt/format.h>
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <string>
 
 using namespace apparatus;
@@ -286,8 +288,9 @@ void checkFusedCallsEqualSeparate(const Bsdf& bsdf) {
     for (std::size_t k = 0; k < total; ++k)
       REQUIRE((all[k].x == separate[k].x && all[k].y == separate[k].y &&
                all[k].z == separate[k].z));
-    // A sample with its layers: the same direction, value and pdf as sample(), and the layers
-    // of the sampled pair.
+    // A sample with its layers: the same direction, value and pdf as sample(), and the value,
+    // pdf and layers of the sampled pair (within rounding: a Ward mixture's sample keeps the
+    // half vector it drew rather than working it out again from the pair).
     const double u1 = rng.nextDouble(), u2 = rng.nextDouble(), u3 = rng.nextDouble();
     const auto plain = bsdf.sample(wo, u1, u2, u3);
     std::vector<Rgb> sampledLayers(total);
@@ -299,10 +302,19 @@ void checkFusedCallsEqualSeparate(const Bsdf& bsdf) {
                plain->wi.z == withLayers->wi.z));
       REQUIRE((plain->value.x == withLayers->value.x && plain->value.y == withLayers->value.y &&
                plain->value.z == withLayers->value.z));
+      // Within 1e-9 of the pair's value. Worked out again from wo + wi, the half vector
+      // loses digits at grazing pairs (measured up to 1.5e-12 relative at wo.z = 0.001), and
+      // a halo part is a difference of lobes (narrow plus wide less central), so its rounding
+      // is relative to theirs; a wrong lobe or factor would be off by far more.
+      const double scale = 1e-9 * std::max({plain->value.x, plain->value.y, plain->value.z});
+      auto close = [scale](const Rgb& a, const Rgb& b) {
+        for (int c = 0; c < 3; ++c) REQUIRE(std::abs(a[c] - b[c]) <= scale);
+      };
+      double pairPdf = -1;
+      close(plain->value, bsdf.evalWithPdf(wo, plain->wi, pairPdf));
+      REQUIRE(plain->pdf == Approx(pairPdf).epsilon(1e-9));
       bsdf.evalLayerSets(wo, plain->wi, sizes, fused);
-      for (std::size_t k = 0; k < total; ++k)
-        REQUIRE((sampledLayers[k].x == fused[k].x && sampledLayers[k].y == fused[k].y &&
-                 sampledLayers[k].z == fused[k].z));
+      for (std::size_t k = 0; k < total; ++k) close(sampledLayers[k], fused[k]);
     }
   }
 }
