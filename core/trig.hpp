@@ -8,6 +8,14 @@
 // a^15 and a^16 terms, whose first omitted terms are below 5e-17 and 3e-18 there; the quarter
 // turns then swap and negate them exactly. The result is within a few units in the last place
 // of the library's (tested over a million arguments: absolute error below 4e-16).
+//
+// turnsOf(y, x) is atan2(y, x) in turns, for the light probe's map coordinates of a direction
+// (two per lookup: the library's atan2 and acos were a fifth of a lookup's instructions). The
+// ratio t of the smaller to the larger of |x| and |y| lies in [0, 1]; above tan(π/8),
+// atan t = π/4 + atan((t − 1)/(t + 1)), so the series runs over |r| <= tan(π/8): atan(r)/(2πr)
+// as a polynomial of degree 10 in r², a Chebyshev fit whose error is below 4e-17 relative
+// there. Octants are then unfolded exactly (1/4 − a, 1/2 − a and the sign of y), without
+// branches. Within a few units in the last place of the library's atan2/(2π) (tested).
 #pragma once
 
 #include <bit>
@@ -59,6 +67,33 @@ inline void sinCos2Pi(double u, double& sinOut, double& cosOut) {
   const std::uint64_t cosBits = (cBits & ~swap) | (sBits & swap);
   sinOut = std::bit_cast<double>(sinBits ^ ((quadrant & 2) << 62));
   cosOut = std::bit_cast<double>(cosBits ^ (((quadrant + 1) & 2) << 62));
+}
+
+// atan2(y, x)/(2π), in [-1/2, 1/2], for finite x and y; the signs of zero are atan2's.
+inline double turnsOf(double y, double x) {
+  const double ax = std::abs(x), ay = std::abs(y);
+  const bool steep = ay > ax;
+  const double lo = steep ? ax : ay, hi = steep ? ay : ax;
+  if (!(hi > 0)) return hi == 0 ? std::copysign(std::signbit(x) ? 0.5 : 0.0, y) : x + y;
+  const double t = lo / hi;                  // [0, 1]
+  const bool far = t > 0.41421356237309503;  // tan(π/8)
+  const double r = (far ? t - 1 : t) / (far ? t + 1 : 1.0);
+  const double z = r * r;
+  double p = 0.0033637991121386406;
+  p = p * z - 0.00692014002952943;
+  p = p * z + 0.00905328897479615;
+  p = p * z - 0.01056826053314365;
+  p = p * z + 0.012238941110840396;
+  p = p * z - 0.014468414713824675;
+  p = p * z + 0.017683874718384725;
+  p = p * z - 0.02273642027500392;
+  p = p * z + 0.03183098861655692;
+  p = p * z - 0.053051647697290656;
+  p = p * z + 0.15915494309189532;         // 1/(2π)
+  double a = (far ? 0.125 : 0.0) + r * p;  // atan(t)/(2π), [0, 1/8]
+  a = steep ? 0.25 - a : a;
+  a = std::signbit(x) ? 0.5 - a : a;
+  return std::copysign(a, y);
 }
 
 }  // namespace apparatus::core

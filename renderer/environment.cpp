@@ -98,23 +98,20 @@ EnvironmentLight EnvironmentLight::load(const std::filesystem::path& path, doubl
   return EnvironmentLight(image, intensity, path.string());
 }
 
-void EnvironmentLight::directionToUv(const Vec3& d, double& u, double& v) {
-  u = 0.5 + std::atan2(d.x, -d.z) * (0.5 * core::kInvPi);
-  v = std::acos(std::clamp(d.y, -1.0, 1.0)) * core::kInvPi;
+void EnvironmentLight::directionToUv(const Vec3& d, double& u, double& v, double& sinTheta) {
+  // φ from x and z, θ from y and the length of (x, z), which is sin θ: atan2 in turns for
+  // both (core::turnsOf), without the library's atan2 and acos.
+  sinTheta = std::sqrt(d.x * d.x + d.z * d.z);
+  u = 0.5 + core::turnsOf(d.x, -d.z);
+  v = 2 * core::turnsOf(sinTheta, d.y);
   if (u >= 1) u -= 1;
   if (u < 0) u += 1;
 }
 
-namespace {
-
-// sin θ with θ = π v, v in [0, 1].
-double sinThetaOf(double v) {
-  double s, c;
-  core::sinCos2Pi(0.5 * v, s, c);
-  return s;
+void EnvironmentLight::directionToUv(const Vec3& d, double& u, double& v) {
+  double sinTheta;
+  directionToUv(d, u, v, sinTheta);
 }
-
-}  // namespace
 
 Vec3 EnvironmentLight::uvToDirection(double u, double v, double& sinTheta) {
   // φ = 2π (u - 1/2), θ = π v.
@@ -146,9 +143,8 @@ Rgb EnvironmentLight::eval(const Vec3& dir) const {
 }
 
 Rgb EnvironmentLight::evalWithPdf(const Vec3& dir, double& pdf) const {
-  double u, v;
-  directionToUv(dir, u, v);
-  double sinTheta = sinThetaOf(v);
+  double u, v, sinTheta;
+  directionToUv(dir, u, v, sinTheta);
   pdf = canSample() && sinTheta > 0
             ? m_distribution.pdf(u, v) / (2 * core::kPi * core::kPi * sinTheta)
             : 0.0;
@@ -299,9 +295,8 @@ std::optional<EnvironmentLight::Sample> EnvironmentLight::sample(double u1, doub
 
 double EnvironmentLight::pdf(const Vec3& dir) const {
   if (!canSample()) return 0;
-  double u, v;
-  directionToUv(dir, u, v);
-  double sinTheta = sinThetaOf(v);
+  double u, v, sinTheta;
+  directionToUv(dir, u, v, sinTheta);
   if (sinTheta <= 0) return 0;
   return m_distribution.pdf(u, v) / (2 * core::kPi * core::kPi * sinTheta);
 }

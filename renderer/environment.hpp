@@ -80,7 +80,9 @@ class EnvironmentLight {
   // Mean radiance over the sphere (solid-angle weighted).
   Rgb meanRadiance() const { return m_mean; }
 
+  // The map coordinates of unit direction dir; the second form also gives sin θ (θ = π v).
   static void directionToUv(const Vec3& dir, double& u, double& v);
+  static void directionToUv(const Vec3& dir, double& u, double& v, double& sinTheta);
   static Vec3 uvToDirection(double u, double v);
   // The same, also giving sin θ (θ = π v).
   static Vec3 uvToDirection(double u, double v, double& sinTheta);

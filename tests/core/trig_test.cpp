@@ -1,4 +1,4 @@
-// core::sinCos2Pi against the library's sin and cos.
+// core::sinCos2Pi and core::turnsOf against the library's sin, cos and atan2.
 #include "core/trig.hpp"
 
 #include "core/rng.hpp"
@@ -6,7 +6,9 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 using namespace apparatus;
@@ -46,4 +48,42 @@ TEST_CASE("sinCos2Pi agrees with std::sin and std::cos to a few ulps", "[core][t
   CHECK(core::roundToInteger(2.5) == 2.0);
   CHECK(core::roundToInteger(-1.5) == -2.0);
   CHECK(core::roundToInteger(0.49999999999999994) == 0.0);
+}
+
+TEST_CASE("turnsOf agrees with std::atan2 in turns to a few ulps", "[core][trig]") {
+  core::Pcg32 rng(11);
+  double worst = 0;
+  auto check = [&](double y, double x) {
+    const double a = core::turnsOf(y, x), b = std::atan2(y, x) / (2 * core::kPi);
+    const double e = std::abs(a - b);
+    worst = std::max(worst, e);
+    // atan2/(2π) itself is rounded twice, so the two may differ by a few units in the last
+    // place of the result.
+    REQUIRE(e <= 4 * std::numeric_limits<double>::epsilon() * std::max(std::abs(b), 0x1p-60));
+  };
+  for (int i = 0; i < 1000000; ++i) {
+    // Every octant, ratios near 0, near tan(π/8) (where the series switches) and near 1.
+    const double x = 2 * rng.nextDouble() - 1, y = 2 * rng.nextDouble() - 1;
+    check(y, x);
+    check(y * 1e-9, x);
+    check(y, x * 1e-12);
+    const double t = 0.41421356237309503 * (1 + 1e-6 * (rng.nextDouble() - 0.5));
+    check(std::copysign(t, y), std::copysign(1.0, x));
+    check(std::copysign(1.0, y), std::copysign(t, x));
+  }
+  INFO("worst absolute error " << worst);
+  CHECK(worst > 0);
+  // The axes and the diagonals exactly, and the signs of zero as atan2 gives them.
+  CHECK(core::turnsOf(0.0, 1.0) == 0.0);
+  CHECK(core::turnsOf(1.0, 0.0) == 0.25);
+  CHECK(core::turnsOf(0.0, -1.0) == 0.5);
+  CHECK(core::turnsOf(-1.0, 0.0) == -0.25);
+  CHECK(core::turnsOf(1.0, 1.0) == 0.125);
+  CHECK(core::turnsOf(-1.0, -1.0) == -0.375);
+  for (double y : {0.0, -0.0})
+    for (double x : {0.0, -0.0, 2.0, -2.0}) {
+      const double a = core::turnsOf(y, x), b = std::atan2(y, x) / (2 * core::kPi);
+      CHECK(a == b);
+      CHECK(std::signbit(a) == std::signbit(b));
+    }
 }
