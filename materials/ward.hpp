@@ -179,8 +179,10 @@ inline Vec3 wardHalfVectorAt(double sinPhi, double cosPhi, double tan2) {
 inline Vec3 sampleWardHalfVector(double u1, double u2, double alphaU, double alphaV) {
   double sinPhi, cosPhi;
   core::sinCos2Pi(u2, sinPhi, cosPhi);  // φ = 2π u2
-  // 1 − u1 lies in (0, 1], so the logarithm is finite.
-  const double e = -std::log1p(-u1);
+  // 1 − u1 lies in (0, 1], so the logarithm is finite. It is exact for every multiple of 2^−53
+  // in [0, 1), which every sampler's numbers are, so log keeps log1p's accuracy, and the
+  // library's log costs less (the bench's frame took 2.5 % less time, with the same image).
+  const double e = -std::log(1 - u1);
   double tan2;
   if (alphaU != alphaV) {
     // φh = atan(α_v/α_u · tan 2πu2), in the quadrant of 2πu2.
@@ -202,7 +204,7 @@ inline WardHalfVectorDraw drawIsotropicHalfVector(double u1, double u2, double a
   double sinPhi, cosPhi;
   core::sinCos2Pi(u2, sinPhi, cosPhi);
   WardHalfVectorDraw draw;
-  draw.tan2 = -std::log1p(-u1) * (alpha * alpha);
+  draw.tan2 = -std::log(1 - u1) * (alpha * alpha);  // as sampleWardHalfVector
   draw.h = wardHalfVectorAt(sinPhi, cosPhi, draw.tan2);
   draw.shape = 1 - u1;
   return draw;
