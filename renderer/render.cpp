@@ -379,7 +379,8 @@ void tracePath(const FrameContext& ctx, PixelSampler& sampler, std::uint32_t sam
         double bsdfPdf = 0;
         Rgb radiance;
         bool haveRadiance = false;
-        if (dot(wi, ng) > 0 && wiLocal.z > 0) {
+        const bool reflected = dot(wi, ng) > 0 && wiLocal.z > 0;
+        if (reflected) {
           Rgb f = bsdf.evalWithPdfAndLayers(woLocal, wiLocal, bsdfPdf, setSizes, layerParts);
           if (!isBlack(f)) {
             double w = powerHeuristic(lightPdf, bsdfPdf);
@@ -394,12 +395,13 @@ void tracePath(const FrameContext& ctx, PixelSampler& sampler, std::uint32_t sam
               }
             }
           }
-        } else if (probe) {
-          // The BSDF sample's estimate of the control variate covers this direction too, with
-          // the draws it discards below the surface (the nodes' lobes reach there).
-          bsdfPdf = bsdf.drawnPdf(woLocal, wiLocal);
         }
         if (probe && probe->integrand(corners, ls->dir, probeValues)) {
+          // Below the surface, the BSDF sample's estimate of the control variate covers this
+          // direction too, with the draws it discards there (the nodes' lobes reach a little
+          // below). Its density is asked for only here: most such directions are out of every
+          // node's reach, and it took 2 % of a frame when asked for them all.
+          if (!reflected) bsdfPdf = bsdf.drawnPdf(woLocal, wiLocal);
           if (!haveRadiance) radiance = env.radiance(*ls);
           subtractProbe(radiance, powerHeuristic(lightPdf, bsdfPdf) / lightPdf);
         }
