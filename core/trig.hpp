@@ -10,13 +10,14 @@
 // of the library's (tested over a million arguments: absolute error below 4e-16).
 //
 // turnsOf(y, x) is atan2(y, x) in turns, for the light probe's map coordinates of a direction
-// (two per lookup: the library's atan2 and acos were a fifth of a lookup's instructions). The
+// (two per lookup: the library's atan2 and acos were a third of a lookup's instructions). The
 // ratio t of the smaller to the larger of |x| and |y| lies in [0, 1]; above tan(π/8),
 // atan t = π/4 + atan((t − 1)/(t + 1)), so the series runs over |r| <= tan(π/8): atan(r)/(2πr)
 // as a polynomial of degree 10 in r², a Chebyshev fit whose error is below 4e-17 relative
 // there, summed in Estrin's scheme (pairs of terms side by side: as one chain of Horner steps
-// the frame took 1.3 % longer). Octants are then unfolded exactly (1/4 − a, 1/2 − a and the sign of y), without
-// branches. Within a few units in the last place of the library's atan2/(2π) (tested).
+// the bench's frame took about 1.5 % longer). Octants are then unfolded exactly (1/4 − a,
+// 1/2 − a and the sign of y), without branches. Within a few units in the last place of the
+// library's atan2/(2π) (tested).
 #pragma once
 
 #include <bit>

@@ -67,9 +67,6 @@ struct WardGeometry {
     return e;
   }
 
-  // The model's Fresnel term at cosThetaD, from compute() the first time it is asked for: a
-  // model's value and its layer parts both need it, and a conductor's term costs two square
-  // roots and two divisions per channel. One model evaluates one geometry.
   // Remembers e^(−tan²θh/α²) for roughness α where it is already known (the lobe a half
   // vector was drawn from: wardGeometryOfDraw).
   void rememberExp(double alpha, double e) const {
@@ -79,6 +76,9 @@ struct WardGeometry {
     }
   }
 
+  // The model's Fresnel term at cosThetaD, from compute() the first time it is asked for: a
+  // model's value and its layer parts both need it, and a conductor's term costs two square
+  // roots and two divisions per channel. One model evaluates one geometry.
   template <class Compute>
   const Rgb& fresnel(Compute&& compute) const {
     if (!m_hasFresnel) {
@@ -181,7 +181,7 @@ inline Vec3 sampleWardHalfVector(double u1, double u2, double alphaU, double alp
   core::sinCos2Pi(u2, sinPhi, cosPhi);  // φ = 2π u2
   // 1 − u1 lies in (0, 1], so the logarithm is finite. It is exact for every multiple of 2^−53
   // in [0, 1), which every sampler's numbers are, so log keeps log1p's accuracy, and the
-  // library's log costs less (the bench's frame took 2.5 % less time, with the same image).
+  // library's log costs less (the bench's frame took 1.3 % less time, with the same image).
   const double e = -std::log(1 - u1);
   double tan2;
   if (alphaU != alphaV) {

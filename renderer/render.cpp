@@ -400,7 +400,7 @@ void tracePath(const FrameContext& ctx, PixelSampler& sampler, std::uint32_t sam
           // Below the surface, the BSDF sample's estimate of the control variate covers this
           // direction too, with the draws it discards there (the nodes' lobes reach a little
           // below). Its density is asked for only here: most such directions are out of every
-          // node's reach, and it took 2 % of a frame when asked for them all.
+          // node's reach, and the frame took 3 % longer when it was asked for them all.
           if (!reflected) bsdfPdf = bsdf.drawnPdf(woLocal, wiLocal);
           if (!haveRadiance) radiance = env.radiance(*ls);
           subtractProbe(radiance, powerHeuristic(lightPdf, bsdfPdf) / lightPdf);
