@@ -63,7 +63,11 @@ TEST_CASE("malformed protocols report exactly the expected problems", "[protocol
       std::string actual = report(file);
       double seconds =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      CHECK(seconds < 2.0);
+      // A guard against a parse that runs away (refusing huge-list.yaml's 630 KB only after
+      // reading it all, or in more than linear time, would take minutes), not a speed test:
+      // 0.26 s in a release build here, 3.0 s in a ThreadSanitizer build with the other core
+      // busy, which the old bound of 2 s failed.
+      CHECK(seconds < 20.0);
       fs::path expectedFile = file;
       expectedFile.replace_extension(".expected");
       if (update) core::writeFileAtomic(expectedFile, actual);
