@@ -175,39 +175,35 @@ inline Vec3 wardHalfVectorAt(double sinPhi, double cosPhi, double tan2) {
   return {sinTheta * cosPhi, sinTheta * sinPhi, cosTheta};
 }
 
-// Draws a half vector from D(h)·cosθh for roughness (α_u, α_v); u1, u2 in [0, 1).
-inline Vec3 sampleWardHalfVector(double u1, double u2, double alphaU, double alphaV) {
+// sampleWardHalfVector for an isotropic lobe, with tan²θh and e^(−tan²θh/α²) as the draw
+// knows them: the latter is 1 − u1, with no exponential.
+inline WardHalfVectorDraw drawIsotropicHalfVector(double u1, double u2, double alpha) {
   double sinPhi, cosPhi;
   core::sinCos2Pi(u2, sinPhi, cosPhi);  // φ = 2π u2
+  WardHalfVectorDraw draw;
   // 1 − u1 lies in (0, 1], so the logarithm is finite. It is exact for every multiple of 2^−53
   // in [0, 1), which every sampler's numbers are, so log keeps log1p's accuracy, and the
   // library's log costs less (the bench's frame took 1.3 % less time, with the same image).
-  const double e = -std::log(1 - u1);
-  double tan2;
-  if (alphaU != alphaV) {
-    // φh = atan(α_v/α_u · tan 2πu2), in the quadrant of 2πu2.
-    double x = alphaU * cosPhi, y = alphaV * sinPhi;
-    double r = std::sqrt(x * x + y * y);
-    cosPhi = x / r;
-    sinPhi = y / r;
-    const double a = cosPhi / alphaU, b = sinPhi / alphaV;
-    tan2 = e / (a * a + b * b);
-  } else {
-    tan2 = e * (alphaU * alphaU);  // cos²φ + sin²φ = 1
-  }
-  return wardHalfVectorAt(sinPhi, cosPhi, tan2);
-}
-
-// sampleWardHalfVector for an isotropic lobe (the same ĥ, to the bit), with tan²θh and
-// e^(−tan²θh/α²) as the draw knows them: the latter is 1 − u1, with no exponential.
-inline WardHalfVectorDraw drawIsotropicHalfVector(double u1, double u2, double alpha) {
-  double sinPhi, cosPhi;
-  core::sinCos2Pi(u2, sinPhi, cosPhi);
-  WardHalfVectorDraw draw;
-  draw.tan2 = -std::log(1 - u1) * (alpha * alpha);  // as sampleWardHalfVector
+  // cos²φ + sin²φ = 1, so tan²θh is −log(1 − u1) α².
+  draw.tan2 = -std::log(1 - u1) * (alpha * alpha);
   draw.h = wardHalfVectorAt(sinPhi, cosPhi, draw.tan2);
   draw.shape = 1 - u1;
   return draw;
+}
+
+// Draws a half vector from D(h)·cosθh for roughness (α_u, α_v); u1, u2 in [0, 1).
+inline Vec3 sampleWardHalfVector(double u1, double u2, double alphaU, double alphaV) {
+  if (alphaU == alphaV) return drawIsotropicHalfVector(u1, u2, alphaU).h;
+  double sinPhi, cosPhi;
+  core::sinCos2Pi(u2, sinPhi, cosPhi);  // φ = 2π u2
+  const double e = -std::log(1 - u1);   // as drawIsotropicHalfVector
+  // φh = atan(α_v/α_u · tan 2πu2), in the quadrant of 2πu2.
+  double x = alphaU * cosPhi, y = alphaV * sinPhi;
+  double r = std::sqrt(x * x + y * y);
+  cosPhi = x / r;
+  sinPhi = y / r;
+  const double a = cosPhi / alphaU, b = sinPhi / alphaV;
+  return wardHalfVectorAt(sinPhi, cosPhi, e / (a * a + b * b));
 }
 
 // wo mirrored about h; nothing when the result is at or below the surface.

@@ -2,8 +2,8 @@
 //
 // Models built from several Ward lobes (hazy gloss, the haze edit) sample wi by picking one
 // component with probability equal to its weight and drawing from it; the pdf of the mixture
-// is the matching weighted sum of the component pdfs, so `pdf` and `sampleDirection` agree
-// exactly (the renderer's multiple importance sampling relies on it). No allocation.
+// is the matching weighted sum of the component pdfs, so `pdf` and `draw` agree (the renderer's
+// multiple importance sampling relies on it). No allocation.
 #pragma once
 
 #include "core/error.hpp"
@@ -42,17 +42,10 @@ class WardMixtureSampler {
     return p;
   }
 
-  // Draws wi: uLobe picks the component, (u1, u2) the direction. Nothing when the drawn
-  // direction is below the surface.
-  std::optional<Vec3> sampleDirection(const Vec3& wo, double u1, double u2, double uLobe) const {
-    auto wi = drawnDirection(wo, u1, u2, uLobe);
-    if (!wi || wi->z <= 0) return std::nullopt;
-    return wi;
-  }
-
-  // The direction sampleDirection draws from the same numbers before it discards one below
-  // the surface (nothing when the half vector faces away from wo), and the density of such
-  // draws over the whole sphere: pdf(g, wi) above the surface, the lobes' reflections below.
+  // Draws wi: uLobe picks the component, (u1, u2) the direction, which may lie below the
+  // surface (nothing when the half vector faces away from wo); a sample discards those. The
+  // density of such draws over the whole sphere is pdf(g, wi) above the surface and
+  // drawnPdfBelow below it.
   std::optional<Vec3> drawnDirection(const Vec3& wo, double u1, double u2, double uLobe) const {
     auto d = draw(wo, u1, u2, uLobe);
     if (!d) return std::nullopt;

@@ -162,9 +162,6 @@ struct PathScratch {
   SurfaceHit hit;  // the hit of a vertex after the first (the first's is the camera ray's)
 };
 
-// The numbers a camera sample's first vertex draws, slots 0 to 3 of its stream, drawn for a
-// packet's samples together (samplePixel): the pixel-filter pair, the light sample's pair, the
-// BSDF sample's triple and the roulette number, at these offsets among a sample's numbers.
 // The share of the samples that draw a light sample at a vertex (tracePath, "Light
 // sampling"): kClearLightShare in a pixel's first pass where the control variate applies and
 // nothing can shadow the point, else 1.
@@ -182,6 +179,9 @@ bool drawsLightSample(double share, double& u) {
   return true;
 }
 
+// The numbers a camera sample's first vertex draws, slots 0 to 3 of its stream, drawn for a
+// packet's samples together (samplePixel): the pixel-filter pair, the light sample's pair, the
+// BSDF sample's triple and the roulette number, at these offsets among a sample's numbers.
 constexpr PixelSampler::SlotShape kFirstSlots[] = {
     PixelSampler::SlotShape::Pair, PixelSampler::SlotShape::Pair, PixelSampler::SlotShape::Triple,
     PixelSampler::SlotShape::Single};
