@@ -145,10 +145,12 @@ Rgb EnvironmentLight::eval(const Vec3& dir) const {
 Rgb EnvironmentLight::evalWithPdf(const Vec3& dir, double& pdf) const {
   double u, v, sinTheta;
   directionToUv(dir, u, v, sinTheta);
-  pdf = canSample() && sinTheta > 0
-            ? m_distribution.pdf(u, v) / (2 * core::kPi * core::kPi * sinTheta)
-            : 0.0;
+  pdf = densityAt(u, v, sinTheta);
   return lookup(u, v);
+}
+
+double EnvironmentLight::densityAt(double u, double v, double sinTheta) const {
+  return canSample() && sinTheta > 0 ? solidAngleDensity(m_distribution.pdf(u, v), sinTheta) : 0.0;
 }
 
 Rgb EnvironmentLight::lookup(double u, double v) const {
@@ -169,7 +171,7 @@ std::optional<EnvironmentLight::DirectionSample> EnvironmentLight::sampleDirecti
   if (s.pdf <= 0 || sinTheta <= 0) return std::nullopt;
   DirectionSample out;
   out.dir = dir;
-  out.pdf = s.pdf / (2 * core::kPi * core::kPi * sinTheta);
+  out.pdf = solidAngleDensity(s.pdf, sinTheta);
   out.u = s.u;
   out.v = s.v;
   return out;
@@ -297,8 +299,7 @@ double EnvironmentLight::pdf(const Vec3& dir) const {
   if (!canSample()) return 0;
   double u, v, sinTheta;
   directionToUv(dir, u, v, sinTheta);
-  if (sinTheta <= 0) return 0;
-  return m_distribution.pdf(u, v) / (2 * core::kPi * core::kPi * sinTheta);
+  return densityAt(u, v, sinTheta);
 }
 
 }  // namespace apparatus::renderer

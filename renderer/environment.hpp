@@ -90,6 +90,12 @@ class EnvironmentLight {
  private:
   Rgb texel(int x, int y) const;
   Rgb lookup(double u, double v) const;
+  // The solid-angle density of the direction at map coordinates (u, v) with sin θ = sinTheta:
+  // pdf() and evalWithPdf() share it, and sampleDirection() reports the same expression.
+  double densityAt(double u, double v, double sinTheta) const;
+  static double solidAngleDensity(double uvDensity, double sinTheta) {
+    return uvDensity / (2 * core::kPi * core::kPi * sinTheta);
+  }
 
   int m_width = 0, m_height = 0;
   std::vector<float> m_rgb;  // interleaved
