@@ -66,6 +66,8 @@ target_link_libraries(apparatus_embree INTERFACE ${EMBREE_LIBRARIES})
 
 apparatus_pkg_config(EPOXY epoxy libepoxy-dev)
 apparatus_pkg_config(EGL egl libegl-dev)
+# Xlib: the window reads the X server's times of its input events (experiments/x11_input_times).
+apparatus_pkg_config(X11 x11 libx11-dev)
 apparatus_pkg_config(PLPLOT plplot-c++ libplplot-dev)
 # stb_truetype rasterises the labels of contact sheets (a compiled libstb ships with libstb-dev).
 apparatus_pkg_config(STB stb libstb-dev)

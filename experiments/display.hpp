@@ -35,6 +35,11 @@ struct DisplayInfo {
   std::string glVersion;
   std::string glRenderer;
   std::string monitor;  // monitor name (full screen) or "" (windowed, headless)
+  // How input events are stamped, in words (the window: X server times or arrival), and how
+  // closely a key or button event's stamp follows the server's time of it (0: stamped as it
+  // arrives).
+  std::string inputTiming;
+  std::int64_t inputPrecisionNs = 0;
 };
 
 class Display {
@@ -54,7 +59,8 @@ class Display {
   // time of the flip (after the swap completed).
   virtual std::int64_t present(std::int64_t intendedNs) = 0;
   // Input received since the last call, oldest first, each event stamped when it arrived (the
-  // window reads input while it waits to flip: docs/display.md, "Timing").
+  // window reads input while it waits to flip), or a window's key and button events with the X
+  // server's times of them (docs/display.md, "Timing"; DisplayInfo::inputTiming says which).
   virtual std::vector<InputEvent> pollEvents() = 0;
   // RGBA8 pixels of the frame drawn since beginFrame (call before present), top row first.
   virtual std::vector<std::uint8_t> readPixels() = 0;

@@ -92,6 +92,7 @@ class HeadlessDisplay final : public Display {
     m_info.refreshHz = m_info.nominalRefreshHz;
     m_info.hardwareVsync = false;
     m_info.virtualClock = options.virtualClock;
+    m_info.inputTiming = "input from a script, stamped when read";
     m_info.glVersion = reinterpret_cast<const char*>(glGetString(GL_VERSION));
     m_info.glRenderer = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
     m_virtualNow = steadyNowNs();

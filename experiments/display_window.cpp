@@ -4,6 +4,7 @@
 #include "core/error.hpp"
 #include "experiments/gl_framebuffer.hpp"
 #include "experiments/presenter.hpp"
+#include "experiments/x11_input_times.hpp"
 
 #include <epoxy/gl.h>
 // After epoxy: GLFW must not pull in a system GL header of its own.
@@ -13,7 +14,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 
@@ -118,6 +121,8 @@ class WindowDisplay final : public Display {
                         "the X server needs OpenGL 3.3 (Mesa's llvmpipe provides it)");
     if (!monitor) glfwSetWindowPos(m_window, options.x, options.y);
     glfwSetWindowUserPointer(m_window, this);
+    // Before the window shows: its first events' X times are read with them.
+    m_inputTimes = std::make_unique<X11InputTimes>(m_window);
     glfwSetKeyCallback(m_window, onKey);
     glfwSetMouseButtonCallback(m_window, onMouseButton);
     glfwSetCursorPosCallback(m_window, onCursor);
@@ -147,6 +152,8 @@ class WindowDisplay final : public Display {
     m_info.nominalRefreshHz = nominal;
     m_info.refreshHz = nominal;
     measureRefresh();
+    m_info.inputTiming = m_inputTimes->describe();
+    m_info.inputPrecisionNs = m_inputTimes->inUse() ? m_inputTimes->precisionNs() : 0;
     m_events.clear();
   }
 
@@ -239,22 +246,33 @@ class WindowDisplay final : public Display {
     }
   }
 
-  void push(InputEvent event) {
+  // Stamps an event as it arrives, or a key or button event with the X server's time of it
+  // where that is known (x11_input_times.hpp): the same moment to within a millisecond where
+  // the event was read at once, earlier where it waited in the connection (a swap blocking
+  // on the vertical blank).
+  void push(InputEvent event, std::optional<X11InputTimes::Kind> kind = std::nullopt,
+            unsigned detail = 0) {
     event.timeNs = steadyNowNs();
+    if (kind)
+      if (auto t = m_inputTimes->time(*kind, detail, event.timeNs)) event.timeNs = *t;
     m_events.push_back(event);
   }
 
   static WindowDisplay& self(GLFWwindow* window) {
     return *static_cast<WindowDisplay*>(glfwGetWindowUserPointer(window));
   }
-  static void onKey(GLFWwindow* window, int key, int, int action, int mods) {
+  static void onKey(GLFWwindow* window, int key, int scancode, int action, int mods) {
     InputEvent e;
     e.type = action == GLFW_PRESS    ? InputType::KeyDown
              : action == GLFW_REPEAT ? InputType::KeyRepeat
                                      : InputType::KeyUp;
     e.key = key;
     e.mods = mods;
-    self(window).push(e);
+    // On X11 GLFW's scancode is the X keycode.
+    self(window).push(e,
+                      action == GLFW_RELEASE ? X11InputTimes::Kind::KeyUp
+                                             : X11InputTimes::Kind::KeyDown,
+                      unsigned(scancode));
   }
   static void onMouseButton(GLFWwindow* window, int button, int action, int mods) {
     WindowDisplay& d = self(window);
@@ -272,7 +290,10 @@ class WindowDisplay final : public Display {
     e.mods = mods;
     e.x = x * d.m_scaleX;
     e.y = y * d.m_scaleY;
-    d.push(e);
+    d.push(e,
+           action == GLFW_PRESS ? X11InputTimes::Kind::ButtonDown
+                                : X11InputTimes::Kind::ButtonUp,
+           X11InputTimes::xButton(button));
   }
   static void onCursor(GLFWwindow* window, double x, double y) {
     WindowDisplay& d = self(window);
@@ -311,6 +332,7 @@ class WindowDisplay final : public Display {
   bool m_cursorKnown = false;
   std::vector<InputEvent> m_events;
   std::int64_t m_lastFlipNs = 0;  // when the last swap completed
+  std::unique_ptr<X11InputTimes> m_inputTimes;
 };
 
 }  // namespace

@@ -95,14 +95,14 @@ class WindowPresenter final : public Presenter {
                            info.virtualClock ? "on a virtual clock" : "paced by a timer");
     else if (info.hardwareVsync)
       pacing = fmt::format(
-          "{:.3f} Hz measured, flips on the vertical blank (nominal {:.3f} Hz); input stamped as "
-          "it arrives in the first half of each refresh, within half a refresh otherwise",
-          info.refreshHz, info.nominalRefreshHz);
+          "{:.3f} Hz measured, flips on the vertical blank (nominal {:.3f} Hz); {}; arrival "
+          "times are taken at once in the first half of each refresh, within half a refresh "
+          "otherwise",
+          info.refreshHz, info.nominalRefreshHz, info.inputTiming);
     else
       pacing = fmt::format(
-          "{:.3f} Hz, flips paced by a timer (the swaps do not block on a vertical blank); input "
-          "stamped as it arrives",
-          info.refreshHz);
+          "{:.3f} Hz, flips paced by a timer (the swaps do not block on a vertical blank); {}",
+          info.refreshHz, info.inputTiming);
     return fmt::format("{} {}x{}{}; {}; OpenGL {} on {}", info.kind, info.width, info.height,
                        info.monitor.empty() ? "" : " on " + info.monitor, pacing, info.glVersion,
                        info.glRenderer);

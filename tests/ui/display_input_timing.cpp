@@ -5,6 +5,11 @@
 // then), and so before the flip. A display that stamped input only when it next polled (after
 // the flip, up to a refresh later) fails.
 //
+// Then, in as many rounds again, the key is sent while the window reads nothing for
+// kStallNs, as a swap that blocks on a vertical blank would hold it: its stamp must still lie
+// within a few milliseconds of the send, which only the X server's time of the event can give
+// (experiments/x11_input_times.hpp). A display that stamped the key when it read it fails.
+//
 //   display_input_timing [ROUNDS]
 // Prints each round's figures; exits 1 on a failed check, 2 when the window cannot open.
 #include "core/error.hpp"
@@ -37,6 +42,11 @@ constexpr std::int64_t kSendAfterNs = 30'000'000;
 // How long after xdotool returned the key may be stamped: the event loop wakes within well
 // under a millisecond on an idle machine; this leaves room for a busy one.
 constexpr std::int64_t kSlackNs = 40'000'000;
+// The late-read rounds: how long the window reads nothing after the key was sent, and how
+// long after xdotool returned its stamp may lie (the server had the event before xdotool
+// exited; the stamp maps its time within the display's inputPrecisionNs).
+constexpr std::int64_t kStallNs = 120'000'000;
+constexpr std::int64_t kLateSlackNs = 3'000'000;
 
 // Runs xdotool with `args`; true when it exited with 0.
 bool xdotool(std::vector<std::string> args) {
@@ -137,6 +147,57 @@ int main(int argc, char** argv) {
         "{} rounds at {:.0f} Hz: stamped {:.2f} ms (median) and at most {:.2f} ms after xdotool "
         "returned; a stamp at the next poll would be up to {:.0f} ms late\n",
         lateMs.size(), kRefreshHz, lateMs[lateMs.size() / 2], lateMs.back(), ms(period));
+  }
+
+  // Keys read late: the X server's times.
+  const std::int64_t precision = display->info().inputPrecisionNs;
+  fmt::print("input timing: {}\n", display->info().inputTiming);
+  if (precision <= 0) {
+    fmt::print("FAIL: the window does not stamp keys with the X server's times\n");
+    return 1;
+  }
+  std::vector<double> afterSend, beforeRead;
+  for (int round = 0; round < rounds; ++round) {
+    const std::int64_t sent = steadyNowNs();
+    const bool ok = xdotool({"key", "y"});
+    const std::int64_t returned = steadyNowNs();
+    std::this_thread::sleep_for(std::chrono::nanoseconds(kStallNs));
+    const std::int64_t read = steadyNowNs();
+    std::vector<InputEvent> events = display->pollEvents();
+    const InputEvent* key = nullptr;
+    for (const InputEvent& e : events)
+      if (e.type == InputType::KeyDown && e.key == 'Y') {
+        key = &e;
+        break;
+      }
+    auto check = [&](bool condition, const std::string& what) {
+      if (condition) return;
+      fmt::print("late round {}: FAIL: {}\n", round, what);
+      ++failures;
+    };
+    check(ok, "xdotool key failed");
+    check(key != nullptr, "the key never arrived");
+    if (!key) continue;
+    fmt::print(
+        "late round {}: xdotool took {:.2f} ms; read {:.2f} ms after it returned; the key "
+        "stamped {:.2f} ms after the send began, {:.2f} ms after xdotool returned\n",
+        round, ms(returned - sent), ms(read - returned), ms(key->timeNs - sent),
+        ms(key->timeNs - returned));
+    check(key->timeNs >= sent - precision, "the key is stamped before it was sent");
+    check(key->timeNs <= returned + kLateSlackNs,
+          fmt::format("the key is stamped {:.1f} ms after xdotool returned (at most {:.0f}): "
+                      "when it was read, not when the server had it",
+                      ms(key->timeNs - returned), ms(kLateSlackNs)));
+    afterSend.push_back(ms(key->timeNs - sent));
+    beforeRead.push_back(ms(read - key->timeNs));
+  }
+  if (!afterSend.empty()) {
+    std::sort(afterSend.begin(), afterSend.end());
+    std::sort(beforeRead.begin(), beforeRead.end());
+    fmt::print(
+        "{} late rounds: stamped {:.2f} ms (median) after the send began and {:.2f} ms (median) "
+        "before the window read it\n",
+        afterSend.size(), afterSend[afterSend.size() / 2], beforeRead[beforeRead.size() / 2]);
   }
   return failures == 0 ? 0 : 1;
 }

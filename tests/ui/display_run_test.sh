@@ -117,7 +117,7 @@ case "$mode" in
 1 glossy 0.52 2
 1 hazy 0.49 1"
     # The session records its screen and how it was timed (Xvfb: no vertical blank).
-    expect_sql "SELECT count(*) FROM events WHERE kind = 'display' AND detail LIKE 'window %flips paced by a timer%input stamped as it arrives%OpenGL%'" "1"
+    expect_sql "SELECT count(*) FROM events WHERE kind = 'display' AND detail LIKE 'window %flips paced by a timer%keys and buttons stamped with the X server''s times of them (within %ms); other input stamped as it arrives; OpenGL%'" "1"
     # The run says at its end whether the stimuli were shown as intended (on a loaded machine
     # the timer may drop one, so either line will do).
     grep -Eq "^P01: (no frame dropped in this run \([1-9][0-9]* stimulus frames shown\)|[0-9]+ frames? dropped in [0-9]+ of this run's 2 trials)" "$work/run.log" ||
