@@ -3,6 +3,7 @@
 
 #include "experiments/presenter.hpp"
 
+#include <dlfcn.h>
 #include <fmt/format.h>
 #include <poll.h>
 #include <time.h>
@@ -20,13 +21,7 @@
 #undef min
 #undef max
 
-// GLFW's X11 display and window. glfw3native.h declares them, but it also includes the
-// XRandR headers, which nothing else here needs; these are its declarations.
 struct GLFWwindow;
-extern "C" {
-::Display* glfwGetX11Display(void);
-Window glfwGetX11Window(GLFWwindow* window);
-}
 
 namespace apparatus::experiments {
 
@@ -164,10 +159,23 @@ struct X11InputTimes::Connection {
 };
 
 X11InputTimes::X11InputTimes(GLFWwindow* window) {
-  ::Display* d = glfwGetX11Display();
-  if (!d || !window) return;
+  // GLFW's X11 display and window (glfw3native.h's functions), looked up in the GLFW the
+  // process loaded: a GLFW built for Wayland alone has none, and its events have no X times.
+  using GetDisplay = ::Display* (*)();
+  using GetWindow = Window (*)(GLFWwindow*);
+  const auto getDisplay = reinterpret_cast<GetDisplay>(dlsym(RTLD_DEFAULT, "glfwGetX11Display"));
+  const auto getWindow = reinterpret_cast<GetWindow>(dlsym(RTLD_DEFAULT, "glfwGetX11Window"));
+  if (!getDisplay || !getWindow || !window) {
+    m_why = "GLFW does not run on X11";
+    return;
+  }
+  ::Display* d = getDisplay();
+  if (!d) {
+    m_why = "GLFW does not run on X11";
+    return;
+  }
   m_display = d;
-  m_window = glfwGetX11Window(window);
+  m_window = getWindow(window);
   installHook(d);
   auto c = std::make_unique<Connection>();
   c->display = XOpenDisplay(DisplayString(d));

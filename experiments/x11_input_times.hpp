@@ -34,8 +34,8 @@ namespace apparatus::experiments {
 
 class X11InputTimes {
  public:
-  // Stamps the events of GLFW's window `window` (GLFW's X11 build: Debian's libglfw3).
-  // Checks the server's clock; never throws (where it fails, time() gives nothing).
+  // Stamps the events of GLFW's window `window` where GLFW runs on X11 (Debian's libglfw3
+  // does). Checks the server's clock; never throws (where it fails, time() gives nothing).
   explicit X11InputTimes(GLFWwindow* window);
   ~X11InputTimes();
   X11InputTimes(const X11InputTimes&) = delete;
