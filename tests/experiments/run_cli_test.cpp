@@ -4,6 +4,7 @@
 #include "stimulus_set_fixture.hpp"
 #include "support/child_process.hpp"
 #include "support/run_command.hpp"
+#include "support/test_protocols.hpp"
 
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
@@ -16,30 +17,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const char* kProtocol = R"(apparatus: 1
-name: cli-test
-seed: 3
-stimuli:
-  space:
-    alpha_w: [0.1, 0.2]
-    ratio_n: [0.25, 0.75]
-  material: {model: hazy-gloss, alpha_n: 0.04, alpha_w: alpha_w, k_n: ratio_n * 0.9, k_w: (1 - ratio_n) * 0.9}
-  shape: {kind: sphere}
-  lighting: {kind: procedural, preset: studio}
-experiment:
-  task: rating
-  scales:
-    - {name: matte, left: glossy, right: matte}
-  repetitions: 3
-)";
-
-const char* kModel = R"(observer: 1
-name: cli-observer
-ratings:
-  noise: 0.05
-  scales:
-    matte: {intercept: 0.3, weights: {alpha_w: 1.5}}
-)";
+const std::string kProtocol = test::sphereRatingProtocol("cli-test", 3, 3);
+const std::string kModel = test::matteObserverModel("cli-observer");
 
 struct Study {
   test::TempDir dir;
@@ -185,8 +164,7 @@ TEST_CASE("a full disk during a session stops it cleanly; it resumes once there 
   Study s;
   const std::string db = s.dir / "study.sqlite";
   // 100 repetitions x 4 stimuli = 400 trials: more than 256 KiB of log and database.
-  std::string longer = kProtocol;
-  longer.replace(longer.find("repetitions: 3"), 14, "repetitions: 100");
+  const std::string longer = test::sphereRatingProtocol("cli-test", 3, 100);
   test::writeProtocolAndSet(s.dir.path(), longer);
   const std::vector<std::string> args = {"run",        s.protocol, "--stimuli",     s.set,
                                          "--db",       db,         "--participant", "P01",

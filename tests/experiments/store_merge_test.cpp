@@ -9,6 +9,7 @@
 #include "experiments/store.hpp"
 #include "stimulus_set_fixture.hpp"
 #include "support/run_command.hpp"
+#include "support/test_protocols.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -22,23 +23,10 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const char* kProtocol = R"(apparatus: 1
-name: merge-test
-seed: 5
-stimuli:
-  space:
-    alpha_w: [0.1, 0.2]
-    ratio_n: [0.25, 0.75]
-  material: {model: hazy-gloss, alpha_n: 0.04, alpha_w: alpha_w, k_n: ratio_n * 0.9, k_w: (1 - ratio_n) * 0.9}
-  shape: {kind: sphere}
-  lighting: {kind: procedural, preset: studio}
-experiment:
-  task: rating
-  scales:
-    - {name: glossy, left: matte, right: glossy}
-    - {name: hazy, left: not hazy, right: hazy}
-  repetitions: 2
-)";
+const std::string kScales =
+    "    - {name: glossy, left: matte, right: glossy}\n"
+    "    - {name: hazy, left: not hazy, right: hazy}\n";
+const std::string kProtocol = test::sphereRatingProtocol("merge-test", 5, 2, kScales);
 
 const char* kModel = R"(observer: 1
 name: merge-observer
@@ -181,9 +169,7 @@ TEST_CASE("merge-db refuses mismatched protocols, stimulus sets and participants
   const fs::path out = s.dir / "out.sqlite";
 
   SECTION("another version of the protocol under the same name") {
-    std::string edited = kProtocol;
-    edited.replace(edited.find("repetitions: 2"), 14, "repetitions: 3");
-    Study other(edited);
+    Study other(test::sphereRatingProtocol("merge-test", 5, 3, kScales));
     const std::string c = other.dir / "c.sqlite";
     other.run(c, "R01", 1);
     CHECK(errorCode(out, {a, c}) == "merge-db.protocol-mismatch");

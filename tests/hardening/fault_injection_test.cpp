@@ -27,30 +27,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const char* kSessionProtocol = R"(apparatus: 1
-name: fault-session
-seed: 4
-stimuli:
-  space:
-    alpha_w: [0.1, 0.2]
-    ratio_n: [0.25, 0.75]
-  material: {model: hazy-gloss, alpha_n: 0.04, alpha_w: alpha_w, k_n: ratio_n * 0.9, k_w: (1 - ratio_n) * 0.9}
-  shape: {kind: sphere}
-  lighting: {kind: procedural, preset: studio}
-experiment:
-  task: rating
-  scales:
-    - {name: matte, left: glossy, right: matte}
-  repetitions: REPS
-)";
-
-const char* kModel = R"(observer: 1
-name: fault-observer
-ratings:
-  noise: 0.05
-  scales:
-    matte: {intercept: 0.3, weights: {alpha_w: 1.5}}
-)";
+const std::string kModel = test::matteObserverModel("fault-observer");
 
 std::map<std::string, std::string> folderBytes(const fs::path& dir) {
   std::map<std::string, std::string> out;
@@ -88,8 +65,7 @@ struct SessionStudy {
   test::TempDir dir;
   std::string protocol, set, model;
   explicit SessionStudy(int repetitions) {
-    std::string text = kSessionProtocol;
-    text.replace(text.find("REPS"), 4, std::to_string(repetitions));
+    const std::string text = test::sphereRatingProtocol("fault-session", 4, repetitions);
     test::writeProtocolAndSet(dir.path(), text);
     protocol = dir / "protocol.yaml";
     set = dir / "set";

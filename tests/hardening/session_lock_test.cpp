@@ -6,6 +6,7 @@
 #include "experiments/store.hpp"
 #include "experiments/stimulus_set_fixture.hpp"
 #include "support/child_process.hpp"
+#include "support/test_protocols.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -18,30 +19,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const char* kProtocol = R"(apparatus: 1
-name: lock-test
-seed: 11
-stimuli:
-  space:
-    alpha_w: [0.1, 0.2]
-    ratio_n: [0.25, 0.75]
-  material: {model: hazy-gloss, alpha_n: 0.04, alpha_w: alpha_w, k_n: ratio_n * 0.9, k_w: (1 - ratio_n) * 0.9}
-  shape: {kind: sphere}
-  lighting: {kind: procedural, preset: studio}
-experiment:
-  task: rating
-  scales:
-    - {name: matte, left: glossy, right: matte}
-  repetitions: 10
-)";
-
-const char* kModel = R"(observer: 1
-name: lock-observer
-ratings:
-  noise: 0.05
-  scales:
-    matte: {intercept: 0.3, weights: {alpha_w: 1.5}}
-)";
+const std::string kProtocol = test::sphereRatingProtocol("lock-test", 11, 10);
+const std::string kModel = test::matteObserverModel("lock-observer");
 
 std::string codeOf(const std::function<void()>& f) {
   try {
