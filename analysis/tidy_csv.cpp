@@ -310,6 +310,17 @@ TidyData tidyFromCsv(const std::string& text, const json& side, const std::strin
     if (cDropped < 0 || row[std::size_t(cDropped)] == kMissing) return -1;
     return integer(row[std::size_t(cDropped)], r, std::size_t(cDropped));
   };
+  // The columns every trial row has, rating or 2AFC.
+  auto readTrial = [&](const std::vector<std::string>& row, std::size_t r, auto& x) {
+    x.participant = row[cParticipant];
+    x.session = row[cSession];
+    x.trial = integer(row[cTrial], r, cTrial);
+    x.block = integer(row[cBlock], r, cBlock);
+    x.repetition = integer(row[cRep], r, cRep);
+    x.practice = row[cPractice] == "1";
+    x.rtMs = csvParseNumber(row[cRt], file, r, "rt_ms");
+    x.droppedFrames = droppedFrames(row, r);
+  };
   for (std::size_t r = 0; r < table.rows.size(); ++r) {
     const auto& row = table.rows[r];
     const std::string& task = row[cTask];
@@ -317,14 +328,7 @@ TidyData tidyFromCsv(const std::string& text, const json& side, const std::strin
       if (cStim < 0 || cScale < 0 || cRating < 0)
         fail("rating rows need stimulus_id, scale and rating columns");
       RatingRow x;
-      x.participant = row[cParticipant];
-      x.session = row[cSession];
-      x.trial = integer(row[cTrial], r, cTrial);
-      x.block = integer(row[cBlock], r, cBlock);
-      x.repetition = integer(row[cRep], r, cRep);
-      x.practice = row[cPractice] == "1";
-      x.rtMs = csvParseNumber(row[cRt], file, r, "rt_ms");
-      x.droppedFrames = droppedFrames(row, r);
+      readTrial(row, r, x);
       x.stimulusId = row[std::size_t(cStim)];
       x.scale = row[std::size_t(cScale)];
       x.rating = csvParseNumber(row[std::size_t(cRating)], file, r, "rating");
@@ -334,14 +338,7 @@ TidyData tidyFromCsv(const std::string& text, const json& side, const std::strin
       if (cFirst < 0 || cSecond < 0 || cChoice < 0)
         fail("2afc rows need stimulus_first, stimulus_second and choice");
       ChoiceRow x;
-      x.participant = row[cParticipant];
-      x.session = row[cSession];
-      x.trial = integer(row[cTrial], r, cTrial);
-      x.block = integer(row[cBlock], r, cBlock);
-      x.repetition = integer(row[cRep], r, cRep);
-      x.practice = row[cPractice] == "1";
-      x.rtMs = csvParseNumber(row[cRt], file, r, "rt_ms");
-      x.droppedFrames = droppedFrames(row, r);
+      readTrial(row, r, x);
       x.stimulusFirst = row[std::size_t(cFirst)];
       x.stimulusSecond = row[std::size_t(cSecond)];
       x.chosen = integer(row[std::size_t(cChoice)], r, std::size_t(cChoice));

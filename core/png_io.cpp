@@ -151,18 +151,27 @@ void collectText(png_structp png, png_infop info, std::map<std::string, std::str
                     text[i].compression > 0 ? text[i].itxt_length : text[i].text_length);
 }
 
+// Checks a PNG's signature and chunks and reads its header into ctx, from src (which libpng
+// reads from until ctx is done), expanded to 8 or 16 bits per channel or not.
+Header startReading(std::string_view bytes, const std::string& name, ReadContext& ctx,
+                    MemorySource& src, bool expand) {
+  checkSignature(bytes, name);
+  checkChunks(bytes, name);
+  if (!ctx.info) throw Error("image.read", "libpng could not start", FileLoc{name});
+  src = {reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size(), 0};
+  Header h;
+  if (!readHeader(ctx.png, ctx.info, &src, &h, expand))
+    throw Error("image.corrupt", fmt::format("corrupt PNG file: {}", ctx.error.message),
+                FileLoc{name});
+  return h;
+}
+
 }  // namespace
 
 ImageInfo probePngMemory(std::string_view bytes, const std::string& name) {
-  checkSignature(bytes, name);
-  checkChunks(bytes, name);
   ReadContext ctx;
-  if (!ctx.info) throw Error("image.read", "libpng could not start", FileLoc{name});
-  MemorySource src{reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size(), 0};
-  Header h;
-  if (!readHeader(ctx.png, ctx.info, &src, &h, false))
-    throw Error("image.corrupt", fmt::format("corrupt PNG file: {}", ctx.error.message),
-                FileLoc{name});
+  MemorySource src{};
+  const Header h = startReading(bytes, name, ctx, src, false);
   ImageInfo info;
   info.format = "png";
   info.width = int(h.width);
@@ -185,15 +194,9 @@ ImageInfo probePngMemory(std::string_view bytes, const std::string& name) {
 
 Image readPngMemory(std::string_view bytes, const std::string& name, const PngReadOptions& options,
                     const ImageLimits& limits) {
-  checkSignature(bytes, name);
-  checkChunks(bytes, name);
   ReadContext ctx;
-  if (!ctx.info) throw Error("image.read", "libpng could not start", FileLoc{name});
-  MemorySource src{reinterpret_cast<const unsigned char*>(bytes.data()), bytes.size(), 0};
-  Header h;
-  if (!readHeader(ctx.png, ctx.info, &src, &h, true))
-    throw Error("image.corrupt", fmt::format("corrupt PNG file: {}", ctx.error.message),
-                FileLoc{name});
+  MemorySource src{};
+  const Header h = startReading(bytes, name, ctx, src, true);
   limits.check(h.width, h.height, h.channels, name);
   if (h.bitDepth != 8 && h.bitDepth != 16)
     throw Error("image.unsupported", fmt::format("unsupported PNG bit depth {}", h.bitDepth),
