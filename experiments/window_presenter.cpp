@@ -91,8 +91,9 @@ class WindowPresenter final : public Presenter {
     const DisplayInfo& info = m_display->info();
     std::string pacing;
     if (info.kind == "headless")
-      pacing = fmt::format("{:.3f} Hz {}; input from a script, stamped when read", info.refreshHz,
-                           info.virtualClock ? "on a virtual clock" : "paced by a timer");
+      pacing = fmt::format("{:.3f} Hz {}; {}", info.refreshHz,
+                           info.virtualClock ? "on a virtual clock" : "paced by a timer",
+                           info.inputTiming);
     else if (info.hardwareVsync)
       pacing = fmt::format(
           "{:.3f} Hz measured, flips on the vertical blank (nominal {:.3f} Hz); {}; arrival "
