@@ -8,7 +8,8 @@
 // Then, in as many rounds again, the key is sent while the window reads nothing for
 // kStallNs, as a swap that blocks on a vertical blank would hold it: its stamp must still lie
 // within a few milliseconds of the send, which only the X server's time of the event can give
-// (experiments/x11_input_times.hpp). A display that stamped the key when it read it fails.
+// (experiments/x11_input_times.hpp). A display that stamped the key when it read it fails. The
+// last of these rounds runs in a second window, opened once the first has closed.
 //
 //   display_input_timing [ROUNDS]
 // Prints each round's figures; exits 1 on a failed check, 2 when the window cannot open.
@@ -67,15 +68,18 @@ double ms(std::int64_t ns) { return double(ns) / 1e6; }
 
 int main(int argc, char** argv) {
   const int rounds = argc > 1 ? std::max(1, std::atoi(argv[1])) : 6;
-  std::unique_ptr<Display> display;
-  try {
+  auto openWindow = [] {
     WindowDisplayOptions options;
     options.fullscreen = false;
     options.width = 320;
     options.height = 240;
     options.refreshHz = kRefreshHz;
     options.title = "apparatus input timing";
-    display = openWindowDisplay(options);
+    return openWindowDisplay(options);
+  };
+  std::unique_ptr<Display> display;
+  try {
+    display = openWindow();
   } catch (const core::Error& e) {
     fmt::print(stderr, "display_input_timing: {}\n", e.what());
     return 2;
@@ -149,39 +153,37 @@ int main(int argc, char** argv) {
         lateMs.size(), kRefreshHz, lateMs[lateMs.size() / 2], lateMs.back(), ms(period));
   }
 
-  // Keys read late: the X server's times.
-  const std::int64_t precision = display->info().inputPrecisionNs;
-  fmt::print("input timing: {}\n", display->info().inputTiming);
-  if (precision <= 0) {
-    fmt::print("FAIL: the window does not stamp keys with the X server's times\n");
-    return 1;
-  }
+  // Keys read late: the X server's times. The last round runs in a second window, opened after
+  // the first closed (GLFW's connection to the server then is a new one).
   std::vector<double> afterSend, beforeRead;
-  for (int round = 0; round < rounds; ++round) {
+  auto lateRound = [&](Display& d, const std::string& name) {
+    auto check = [&](bool condition, const std::string& what) {
+      if (condition) return;
+      fmt::print("{}: FAIL: {}\n", name, what);
+      ++failures;
+    };
+    const std::int64_t precision = d.info().inputPrecisionNs;
+    check(precision > 0, "the window does not stamp keys with the X server's times (" +
+                             d.info().inputTiming + ")");
     const std::int64_t sent = steadyNowNs();
     const bool ok = xdotool({"key", "y"});
     const std::int64_t returned = steadyNowNs();
     std::this_thread::sleep_for(std::chrono::nanoseconds(kStallNs));
     const std::int64_t read = steadyNowNs();
-    std::vector<InputEvent> events = display->pollEvents();
+    std::vector<InputEvent> events = d.pollEvents();
     const InputEvent* key = nullptr;
     for (const InputEvent& e : events)
       if (e.type == InputType::KeyDown && e.key == 'Y') {
         key = &e;
         break;
       }
-    auto check = [&](bool condition, const std::string& what) {
-      if (condition) return;
-      fmt::print("late round {}: FAIL: {}\n", round, what);
-      ++failures;
-    };
     check(ok, "xdotool key failed");
     check(key != nullptr, "the key never arrived");
-    if (!key) continue;
+    if (!key) return;
     fmt::print(
-        "late round {}: xdotool took {:.2f} ms; read {:.2f} ms after it returned; the key "
-        "stamped {:.2f} ms after the send began, {:.2f} ms after xdotool returned\n",
-        round, ms(returned - sent), ms(read - returned), ms(key->timeNs - sent),
+        "{}: xdotool took {:.2f} ms; read {:.2f} ms after it returned; the key stamped {:.2f} "
+        "ms after the send began, {:.2f} ms after xdotool returned\n",
+        name, ms(returned - sent), ms(read - returned), ms(key->timeNs - sent),
         ms(key->timeNs - returned));
     check(key->timeNs >= sent - precision, "the key is stamped before it was sent");
     check(key->timeNs <= returned + kLateSlackNs,
@@ -190,7 +192,23 @@ int main(int argc, char** argv) {
                       ms(key->timeNs - returned), ms(kLateSlackNs)));
     afterSend.push_back(ms(key->timeNs - sent));
     beforeRead.push_back(ms(read - key->timeNs));
+  };
+  fmt::print("input timing: {}\n", display->info().inputTiming);
+  for (int round = 0; round + 1 < rounds; ++round)
+    lateRound(*display, fmt::format("late round {}", round));
+  display.reset();
+  try {
+    display = openWindow();
+  } catch (const core::Error& e) {
+    fmt::print("FAIL: the second window did not open: {}\n", e.what());
+    return 1;
   }
+  if (!xdotool({"mousemove", "160", "120"})) {
+    fmt::print(stderr, "display_input_timing: xdotool mousemove failed\n");
+    return 1;
+  }
+  display->pollEvents();
+  lateRound(*display, "late round in a second window");
   if (!afterSend.empty()) {
     std::sort(afterSend.begin(), afterSend.end());
     std::sort(beforeRead.begin(), beforeRead.end());
