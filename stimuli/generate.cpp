@@ -314,10 +314,13 @@ fs::path writeContactSheet(const fs::path& dir, const Manifest& manifest) {
   ContactSheetOptions options;
   for (const auto& axis : manifest.settings.value("axes", json::array()))
     options.axes.push_back(axis.get<std::string>());
-  // A grid needs every stimulus to have every axis.
-  for (const auto& it : items)
-    for (const auto& axis : options.axes)
-      if (!it.coordinates.count(axis)) options.axes.clear();
+  // A grid needs every stimulus to have every axis (cleared after the loops: clearing the
+  // vector the inner loop walks would leave it reading destroyed strings).
+  const bool everyAxis = std::all_of(items.begin(), items.end(), [&](const auto& it) {
+    return std::all_of(options.axes.begin(), options.axes.end(),
+                       [&](const std::string& axis) { return it.coordinates.count(axis) > 0; });
+  });
+  if (!everyAxis) options.axes.clear();
   options.title = manifest.settings.value("title", manifest.protocolName);
   if (manifest.settings.value("preview", false)) options.title += "  (preview)";
   core::Image sheet = makeContactSheet(items, options);

@@ -299,3 +299,32 @@ TEST_CASE("the display's background reaches the renderer as what noise is measur
   CHECK(stimuli::makeRenderSettings(spec, display, 1, false).shownOver == 0.2);
   CHECK(stimuli::makeRenderSettings(spec, display, 1, true).shownOver == 0.2);
 }
+
+TEST_CASE("a contact sheet of stimuli that lack an axis is drawn without the grid",
+          "[stimuli][generate]") {
+  // A manifest whose stimuli do not all have every axis (edited, or merged from sets of other
+  // spaces) gets a sheet without the grid, which needs every coordinate. The axes are renamed
+  // to names too long for a string's inline buffer, so that reading one after it was destroyed
+  // (as the check once did, clearing the axes while it walked them) is a use after free that
+  // the AddressSanitizer build reports.
+  test::TempDir dir;
+  auto protocol = tinyProtocol(dir);
+  stimuli::GenerateOptions options;
+  options.outDir = dir / "set";
+  options.contactSheet = false;
+  stimuli::generateSet(protocol, options);
+  stimuli::Manifest manifest = stimuli::readManifest(options.outDir / "manifest.json");
+  REQUIRE(manifest.stimuli.size() == 4);
+  const std::string first = "the wide lobe's roughness, alpha_w";
+  const std::string second = "the narrow lobe's share of the reflectance";
+  manifest.settings["axes"] = {first, second};
+  for (auto& s : manifest.stimuli) {
+    s.space[first] = s.space.at("alpha_w");
+    s.space[second] = s.space.at("ratio_n");
+  }
+  const core::Image grid = core::readImage(stimuli::writeContactSheet(options.outDir, manifest));
+  REQUIRE(manifest.stimuli[1].space.erase(first) == 1);
+  const core::Image plain = core::readImage(stimuli::writeContactSheet(options.outDir, manifest));
+  // Without the grid there are no axis labels: the sheet is smaller.
+  CHECK(plain.width() * plain.height() < grid.width() * grid.height());
+}
