@@ -351,15 +351,13 @@ void choiceFigures(const StudyAnalysis& a, const ChoiceResults& c, const fs::pat
   const PsychometricFit* pooled = findFit(c, kAllParticipants, c.family);
   std::vector<PsychometricPoint> points = psychometricPoints(a.data.choices, kAllParticipants);
   if (points.empty()) return;
-  PsychometricFigure fig;
-  fig.xLabel = xLabel;
-  fig.panels.push_back(
-      {fmt::format("all participants ({} choices)", c.percentCorrect.empty() ? 0 : 0), points,
-       pooled ? *pooled : PsychometricFit{}, a.options.psychometric.level});
   int total = 0;
   for (const auto& p : points) total += p.trials;
-  fig.panels[0].title =
-      fmt::format("all {} participants, {} choices", c.participants.size(), total);
+  PsychometricFigure fig;
+  fig.xLabel = xLabel;
+  fig.panels.push_back({fmt::format("all {} participants, {} choices", c.participants.size(), total),
+                        points, pooled ? *pooled : PsychometricFit{},
+                        a.options.psychometric.level});
   add("psychometric", drawPsychometricFigure(fig, folder / "figures" / "psychometric", o.formats));
   if (a.options.perParticipantFits && c.participants.size() > 1) {
     PsychometricFigure each;
