@@ -6,6 +6,7 @@
 #   make test-tsan   the test suite under ThreadSanitizer (builds an instrumented oneTBB first)
 #   make test-cluster  SLURM and munge installed, a local cluster runs a sharded generation
 #   make fuzz        every libFuzzer target for FUZZ_SECONDS each (bench/fuzz; findings fail it)
+#   make lint        cppcheck and clang-tidy over our code (scripts/lint; findings fail it)
 #   make clean       remove build/ and out/
 PRESET ?= release
 BUILD := build/$(PRESET)
@@ -13,7 +14,7 @@ JOBS ?= $(shell nproc)
 # Seconds per fuzz target for `make fuzz` (docs/reliability.md quotes longer runs).
 FUZZ_SECONDS ?= 30
 
-.PHONY: all deps build demo test bench test-asan test-tsan test-cluster fuzz clean
+.PHONY: all deps build demo test bench test-asan test-tsan test-cluster fuzz lint clean
 
 all: build
 
@@ -54,6 +55,11 @@ test-cluster:
 fuzz:
 	@scripts/install-deps --fuzz
 	@bench/fuzz $(FUZZ_SECONDS)
+
+lint:
+	@scripts/install-deps --lint
+	@$(MAKE) --no-print-directory deps $(BUILD)/build.ninja
+	@scripts/lint $(BUILD)
 
 clean:
 	rm -rf build out

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -24,7 +25,7 @@ static ProgressStyle resolveStyle(ProgressStyle requested) {
 std::string formatDuration(double seconds) {
   if (!(seconds >= 0) || seconds > 1e8) return "?";
   if (seconds < 60) return fmt::format("{:.0f} s", seconds);
-  auto s = static_cast<long>(seconds + 0.5);
+  const long s = std::lround(seconds);
   if (s < 3600) return fmt::format("{}:{:02}", s / 60, s % 60);
   return fmt::format("{}:{:02}:{:02}", s / 3600, (s / 60) % 60, s % 60);
 }

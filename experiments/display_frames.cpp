@@ -26,7 +26,7 @@ struct SrgbEncoder {
     int code = 0;
     for (int i = 0; i < 65536; ++i) {
       const double v = i / 65535.0;
-      while (code < 255 && v > (decoded[std::size_t(code)] + decoded[std::size_t(code + 1)]) / 2)
+      while (code < 255 && v > (decoded[std::size_t(code)] + decoded[std::size_t(code) + 1]) / 2)
         ++code;
       table[std::size_t(i)] = std::uint8_t(code);
     }
@@ -46,7 +46,8 @@ std::uint8_t encodeLinear8(float v) {
 
 std::uint8_t encodeSrgb8(float linear) {
   const float v = std::clamp(linear, 0.0f, 1.0f);  // NaN becomes 0 below
-  const int index = v > 0 ? int(v * 65535.0f + 0.5f) : 0;
+  // v > 0: adding a half and truncating rounds to nearest, as the table was built for.
+  const int index = v > 0 ? int(v * 65535.0f + 0.5f) : 0;  // NOLINT(bugprone-incorrect-roundings)
   return srgbEncoder().table[std::size_t(index)];
 }
 
@@ -74,6 +75,7 @@ PreparedFrame prepareFrame(const core::Image& image, const std::string& stimulus
     for (int c = 0; c < 3; ++c) {
       const float v = planes[c][i];
       // Written out rather than calling encodeSrgb8: this loop is the worker's whole job.
+      // NOLINTNEXTLINE(bugprone-incorrect-roundings): v > 0, as in encodeSrgb8.
       const int index = v > 0 ? (v < 1 ? int(v * 65535.0f + 0.5f) : 65535) : 0;
       out[4 * i + std::size_t(c)] = table[std::size_t(index)];
     }

@@ -248,6 +248,7 @@ std::vector<PlannedTrial> plan(const PlanInput& input) {
         std::iota(pool.begin(), pool.end(), std::size_t(0));
         if (ex.practice.selection == protocols::PracticeSelection::Random) shuffle(pool, rng);
       }
+      // cppcheck-suppress containerOutOfBounds ; the pool is filled at k = 0, above
       Instance inst{pool[std::size_t(k) % unitCount], int(cycle), false, -1};
       if (ex.task == protocols::TaskKind::TwoAfc) inst.swapped = rng.nextBounded(2) == 1;
       PlannedTrial t = makeTrial(stimuli, units[inst.unit], inst, ex.task);

@@ -314,7 +314,7 @@ RunResult runSession(PreparedSession& session, const protocols::Protocol& protoc
     // Load the next trial's frames while this one is on screen.
     if (i + 1 < total) {
       std::vector<std::string> keep = t.stimulusIds;
-      const auto& next = plan[std::size_t(i + 1)].stimulusIds;
+      const auto& next = plan[std::size_t(i) + 1].stimulusIds;
       keep.insert(keep.end(), next.begin(), next.end());
       loader.retainOnly(keep);
       loader.prefetch(next);

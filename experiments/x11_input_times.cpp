@@ -161,8 +161,9 @@ struct X11InputTimes::Connection {
 X11InputTimes::X11InputTimes(GLFWwindow* window) {
   // GLFW's X11 display and window (glfw3native.h's functions), looked up in the GLFW the
   // process loaded: a GLFW built for Wayland alone has none, and its events have no X times.
-  using GetDisplay = ::Display* (*)();
-  using GetWindow = Window (*)(GLFWwindow*);
+  // typedef, not using: cppcheck 2.10 cannot parse the alias of a function pointer type.
+  typedef ::Display* (*GetDisplay)();
+  typedef Window (*GetWindow)(GLFWwindow*);
   const auto getDisplay = reinterpret_cast<GetDisplay>(dlsym(RTLD_DEFAULT, "glfwGetX11Display"));
   const auto getWindow = reinterpret_cast<GetWindow>(dlsym(RTLD_DEFAULT, "glfwGetX11Window"));
   if (!getDisplay || !getWindow || !window) {

@@ -262,6 +262,9 @@ double Expression::evaluate(std::span<const double> values) const {
     stack = heap.data();
   }
   std::size_t top = 0;
+  // The parser emits only programs whose operators find their operands on the stack, which the
+  // static analyser cannot see.
+  // NOLINTBEGIN(clang-analyzer-core.uninitialized.Assign,clang-analyzer-core.UndefinedBinaryOperatorResult)
   for (const Instr& in : m_program) {
     switch (in.op) {
       case Op::Number: stack[top++] = in.number; break;
@@ -278,6 +281,7 @@ double Expression::evaluate(std::span<const double> values) const {
       case Op::Div: --top; stack[top - 1] = stack[top - 1] / stack[top]; break;
     }
   }
+  // NOLINTEND(clang-analyzer-core.uninitialized.Assign,clang-analyzer-core.UndefinedBinaryOperatorResult)
   APPARATUS_CHECK_EQ(top, std::size_t(1));
   return stack[0];
 }

@@ -445,6 +445,7 @@ int ProbeReflection::levelFor(double alpha, int baseHeight) {
   // The levels buildLevels makes: heights baseHeight, then halved (rounded up) while above 8.
   const double widest = kCellFraction * std::sqrt(2.0) * alpha;
   int level = 0, height = baseHeight;
+  // NOLINTNEXTLINE(bugprone-integer-division): the next level's height, halved rounded up.
   while (height > 8 && core::kPi / ((height + 1) / 2) <= widest) {
     height = (height + 1) / 2;
     ++level;
@@ -632,8 +633,8 @@ void ProbeReflection::integrate(const Vec3& n, const int* lobeLevels, const bool
 
 void ProbeReflection::integrateAt(const Vec3& n, int level, Rgb* out) const {
   APPARATUS_CHECK(!m_levels.empty());  // built with cellsOnly
-  int levels[kMaxLobes];
-  bool want[kMaxLobes];
+  int levels[kMaxLobes] = {};
+  bool want[kMaxLobes] = {};
   for (int l = 0; l < m_lobeCount; ++l) {
     levels[l] = level < 0 ? levelFor(m_alpha[l], m_levels.front().height) : level;
     want[l] = true;

@@ -33,6 +33,7 @@ class PixelSampler {
  public:
   static constexpr std::uint32_t kMaxSobolPairs = 64;
 
+  // cppcheck-suppress uninitMemberVar ; m_slots is written as slots are hashed (m_slotsHashed)
   PixelSampler(std::uint64_t pixelSeed, SamplerKind kind) : m_seed(pixelSeed), m_kind(kind) {}
 
   void startSample(std::uint32_t index) {

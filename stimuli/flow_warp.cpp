@@ -46,6 +46,7 @@ double percentile(const Plane& p, const Plane* mask, double q) {
   for (std::size_t i = 0; i < p.size(); ++i)
     if (!mask || mask->data[i] >= 0.5f) v.push_back(p.data[i]);
   if (v.empty()) return 0.0;
+  // NOLINTNEXTLINE(bugprone-incorrect-roundings): q >= 0, so this rounds to nearest.
   std::size_t k = std::min(v.size() - 1, std::size_t(q * double(v.size() - 1) + 0.5));
   std::nth_element(v.begin(), v.begin() + k, v.end());
   return v[k];
