@@ -58,7 +58,7 @@ fuzz:
 
 lint:
 	@scripts/install-deps --lint
-	@$(MAKE) --no-print-directory deps $(BUILD)/build.ninja
+	@$(MAKE) --no-print-directory $(BUILD)/build.ninja
 	@scripts/lint $(BUILD)
 
 clean:

@@ -152,8 +152,7 @@ class WindowDisplay final : public Display {
     m_info.nominalRefreshHz = nominal;
     m_info.refreshHz = nominal;
     measureRefresh();
-    m_info.inputTiming = m_inputTimes->describe();
-    m_info.inputPrecisionNs = m_inputTimes->inUse() ? m_inputTimes->precisionNs() : 0;
+    describeInputTiming();
     m_events.clear();
   }
 
@@ -253,9 +252,18 @@ class WindowDisplay final : public Display {
   void push(InputEvent event, std::optional<X11InputTimes::Kind> kind = std::nullopt,
             unsigned detail = 0) {
     event.timeNs = steadyNowNs();
-    if (kind)
+    if (kind) {
       if (auto t = m_inputTimes->time(*kind, detail, event.timeNs)) event.timeNs = *t;
+      // A check of the server's clock that failed mid-session turns the X times off: the
+      // next start or resume's display event says so.
+      if (m_inputTimes->inUse() != (m_info.inputPrecisionNs > 0)) describeInputTiming();
+    }
     m_events.push_back(event);
+  }
+
+  void describeInputTiming() {
+    m_info.inputTiming = m_inputTimes->describe();
+    m_info.inputPrecisionNs = m_inputTimes->inUse() ? m_inputTimes->precisionNs() : 0;
   }
 
   static WindowDisplay& self(GLFWwindow* window) {
